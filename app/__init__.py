@@ -1,0 +1,1 @@
+"""Entry points of the takeoff stand: command line, sessions, campaigns, API."""

@@ -1,0 +1,56 @@
+"""`python -m app bench`: the stand's speed against a bare JSBSim loop on the same model."""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+from dynamics.scenario import Scenario
+
+
+def bare_us_per_step(sc: Scenario, steps: int) -> float:
+    """Wall time of a bare FGFDMExec.run() loop on the scenario's model (full thrust roll), us/step."""
+    from dynamics.takeoff import TakeoffSim
+
+    sim = TakeoffSim(sc)  # same model, same set-up, then a bare loop
+    fdm = sim.model.fdm
+    for i in range(sim.at.engines):
+        fdm[f"fcs/throttle-cmd-norm[{i}]"] = 1.0
+    fdm["fcs/left-brake-cmd-norm"] = 0.0
+    fdm["fcs/right-brake-cmd-norm"] = 0.0
+    run = fdm.run
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        run()
+    return (time.perf_counter() - t0) / steps * 1e6
+
+
+def run_bench(sc: Scenario, repeats: int = 3) -> dict[str, Any]:
+    """Best-of-N figures: realtime factor, stand and bare us/step, and their ratio."""
+    from dynamics.takeoff import TakeoffSim
+
+    best_wall = float("inf")
+    steps = 0
+    sim_time = 0.0
+    for _ in range(max(1, repeats)):
+        sim = TakeoffSim(sc)
+        sim.run()
+        if sim.wall_time_s < best_wall:
+            best_wall = sim.wall_time_s
+            steps = sim.steps
+            sim_time = float(sim.summary()["sim_time_s"])
+    bare = min(bare_us_per_step(sc, min(steps, 8000)) for _ in range(max(1, repeats)))
+    stand = best_wall / max(steps, 1) * 1e6
+    return {
+        "scenario": sc.name,
+        "sim_time_s": round(sim_time, 3),
+        "steps": steps,
+        "wall_time_s": round(best_wall, 4),
+        "realtime_factor": round(sim_time / best_wall, 1),
+        "stand_us_per_step": round(stand, 2),
+        "bare_jsbsim_us_per_step": round(bare, 2),
+        "ratio_to_bare_jsbsim": round(stand / bare, 3),
+        "control_rate_hz": round(1.0 / (sc.sim.dt_s * sc.sim.control_every), 1),
+        "record_rate_hz": round(1.0 / (sc.sim.dt_s * sc.sim.record_every), 1),
+        "model_rate_hz": round(1.0 / sc.sim.dt_s, 1),
+    }

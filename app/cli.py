@@ -1,0 +1,185 @@
+"""The command line: run, schema, list, bench."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import traceback
+from pathlib import Path
+from typing import Any
+
+from dynamics.scenario import Scenario, ScenarioError, apply_overrides, load_scenario_dict, scenario_from_dict
+
+ROOT = Path(__file__).resolve().parent.parent
+SCENARIOS_DIR = ROOT / "scenarios"
+
+EXIT_OK, EXIT_INTERNAL, EXIT_BAD_INPUT = 0, 1, 2
+
+
+def resolve_scenario_path(ref: str) -> Path:
+    """A scenario reference: a file path, or a name in scenarios/ (with or without .toml)."""
+    p = Path(ref)
+    if p.exists():
+        return p
+    for cand in (SCENARIOS_DIR / ref, SCENARIOS_DIR / f"{ref}.toml"):
+        if cand.resolve().is_relative_to(SCENARIOS_DIR.resolve()) and cand.is_file():
+            return cand
+    raise ScenarioError([f"scenario {ref!r}: no such file, and no scenario of that name in {SCENARIOS_DIR}"])
+
+
+def build_scenario(ref: str | None, overrides: list[str]) -> Scenario:
+    """The scenario to run: a file (or the embedded defaults) with --set overrides applied."""
+    data: dict[str, Any] = {}
+    if ref is not None:
+        path = resolve_scenario_path(ref)
+        data = load_scenario_dict(path)
+        data.pop("expect", None)
+    return scenario_from_dict(apply_overrides(data, overrides))
+
+
+def _bad_input(problems: list[str]) -> int:
+    for p in problems:
+        print(f"error: {p}", file=sys.stderr)
+    return EXIT_BAD_INPUT
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    """Run one takeoff headless and print its summary."""
+    from app.output import OutputError, check_out_path, write_series
+    from app.provenance import code_version
+    from dynamics.takeoff import TakeoffSim
+
+    try:
+        sc = build_scenario(args.scenario, args.set or [])
+        if args.out:
+            check_out_path(Path(args.out))
+        sim = TakeoffSim(sc)
+    except ScenarioError as exc:
+        return _bad_input(exc.problems)
+    except OutputError as exc:
+        return _bad_input([str(exc)])
+    except ValueError as exc:  # e.g. a CG the loading cannot reach
+        return _bad_input([str(exc)])
+    res = sim.run()
+    summary = res.summary
+    summary["code_version"] = code_version()
+    summary["seed"] = sc.sim.seed
+    if args.out:
+        prov = {
+            "code_version": code_version(),
+            "scenario": sc.name,
+            "scenario_hash": sc.content_hash(),
+            "seed": sc.sim.seed,
+            "units": "SI; column suffixes give units (_m, _mps, _deg, _n, _s); nx in g",
+        }
+        write_series(Path(args.out), res.series, prov)
+    if args.json:
+        print(json.dumps(summary))
+    else:
+        print(format_summary(summary))
+    return EXIT_OK
+
+
+def format_summary(s: dict[str, Any]) -> str:
+    """A human summary: knots and feet beside SI, as a pilot reads them."""
+    kt = 1.0 / 0.514444
+
+    def sp(k: str) -> str:
+        v = s.get(k)
+        return "-" if v is None else f"{v:.1f} m/s = {v * kt:.0f} kt = {v * 3.6:.0f} km/h"
+
+    def d(k: str) -> str:
+        v = s.get(k)
+        return "-" if v is None else f"{v:.0f} m"
+
+    lines = [
+        f"scenario {s['scenario']} ({s['aircraft']}, {s['mass_kg'] / 1000:.1f} t, CG {s['cg_mac']:.3f} MAC"
+        + (", OVER MTOW" if s["over_mtow"] else "")
+        + f", flaps {s['flaps_deg']:g}, thrust {100 * s['thrust_fraction']:.0f} %)",
+        f"outcome: {s['outcome']}  ({s['outcome_reason']})",
+        f"V1 {sp('v1_mps')}   VR {sp('vr_mps')}   V2 {sp('v2_mps')}  (CAS)",
+        f"X_V1 {d('x_v1_m')}  X_VR {d('x_vr_m')}  lift-off {d('x_liftoff_m')} at {sp('v_liftoff_mps')}",
+        f"35 ft at {d('x_35ft_m')}  obstacle at {d('x_obstacle_m')} cleared by {d('obstacle_clearance_m')}",
+        f"energy point (truth) {d('x_energy_m')}  min speed after 35 ft {sp('min_speed_after_35ft_mps')}",
+        f"sim {s['sim_time_s']:.1f} s in {s['wall_time_s']:.2f} s wall, {s['steps']} steps",
+    ]
+    return "\n".join(lines)
+
+
+def cmd_schema(args: argparse.Namespace) -> int:
+    """Print the scenario JSON Schema."""
+    print(json.dumps(Scenario.model_json_schema(), indent=2))
+    return EXIT_OK
+
+
+def cmd_list(args: argparse.Namespace) -> int:
+    """List the aircraft types and the shipped scenarios."""
+    from dynamics.catalog import aircraft_type, known_aircraft
+
+    print("aircraft:")
+    for n in known_aircraft():
+        at = aircraft_type(n)
+        print(f"  {n:10s} {at.title} (MTOW {at.mtow_kg / 1000:.1f} t, takeoff flaps {at.takeoff_flaps_deg:g})")
+    print("scenarios:")
+    for p in sorted(SCENARIOS_DIR.glob("*.toml")):
+        print(f"  {p.stem}")
+    return EXIT_OK
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    """Benchmark the stand against a bare JSBSim loop on the same model."""
+    from app.bench import run_bench
+
+    try:
+        sc = build_scenario(args.scenario, args.set or [])
+    except ScenarioError as exc:
+        return _bad_input(exc.problems)
+    out = run_bench(sc, repeats=args.repeats)
+    if args.json:
+        print(json.dumps(out))
+    else:
+        for k, v in out.items():
+            print(f"{k:32s} {v}")
+    return EXIT_OK
+
+
+def make_parser() -> argparse.ArgumentParser:
+    """The argument parser of `python -m app`."""
+    ap = argparse.ArgumentParser(prog="python -m app", description="Takeoff test stand")
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    r = sub.add_parser("run", help="run one takeoff headless")
+    r.add_argument("scenario", nargs="?", help="scenario file or name in scenarios/ (default: embedded defaults)")
+    r.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a scenario value (dotted key)")
+    r.add_argument("--json", action="store_true", help="print the summary as one JSON object")
+    r.add_argument("--out", metavar="FILE", help="write the time series (.csv or .parquet)")
+    r.set_defaults(func=cmd_run)
+    s = sub.add_parser("schema", help="print the scenario JSON Schema")
+    s.set_defaults(func=cmd_schema)
+    li = sub.add_parser("list", help="list aircraft and scenarios")
+    li.set_defaults(func=cmd_list)
+    b = sub.add_parser("bench", help="benchmark against the bare JSBSim loop")
+    b.add_argument("scenario", nargs="?", default="table1_090t_comfortable")
+    b.add_argument("--set", action="append", metavar="KEY=VALUE")
+    b.add_argument("--repeats", type=int, default=3)
+    b.add_argument("--json", action="store_true")
+    b.set_defaults(func=cmd_bench)
+    return ap
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the command line; returns the exit status."""
+    ap = make_parser()
+    try:
+        args = ap.parse_args(argv)
+    except SystemExit as exc:
+        return EXIT_BAD_INPUT if exc.code not in (0, None) else EXIT_OK
+    try:
+        return int(args.func(args))
+    except KeyboardInterrupt:
+        return 130
+    except Exception as exc:  # an internal error: a message, not a bare traceback
+        print(f"internal error: {type(exc).__name__}: {exc}", file=sys.stderr)
+        if "--debug" in sys.argv:
+            traceback.print_exc()
+        return EXIT_INTERNAL

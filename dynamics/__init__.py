@@ -1,0 +1,1 @@
+"""Flight dynamics of the takeoff stand: JSBSim model, environment, pilot automation."""

@@ -1,0 +1,523 @@
+"""The JSBSim flight model behind the stand: loading a type, mass and CG, ambient, runway, state.
+
+Only this module talks to JSBSim's property tree. Everything it returns is SI.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import os
+import tempfile
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+import jsbsim
+
+from dynamics.catalog import AIRCRAFT_DIR, ENGINE_DIR, JSBSIM_ROOT, SYSTEMS_DIR, AircraftType
+from dynamics.units import FT_M, IN_M, KT_MPS, LB_KG, LBF_N, PSF_PA, SLUGFT3_KGM3
+
+_CACHE_ROOT = Path(tempfile.gettempdir()) / "takeoff-stand-aircraft"
+
+
+@dataclass(frozen=True)
+class Contact:
+    """One ground contact of the JSBSim model (structural frame, m)."""
+
+    name: str
+    kind: str
+    x_m: float
+    y_m: float
+    z_m: float
+    brake_group: str
+
+
+def _length_m(el: ET.Element | None, default_unit: str = "IN") -> float:
+    if el is None or el.text is None:
+        return 0.0
+    unit = (el.get("unit") or default_unit).upper()
+    v = float(el.text)
+    return {"IN": v * IN_M, "FT": v * FT_M, "M": v}[unit]
+
+
+def _loc_m(loc: ET.Element) -> tuple[float, float, float]:
+    unit = (loc.get("unit") or "IN").upper()
+    scale = {"IN": IN_M, "FT": FT_M, "M": 1.0}[unit]
+    return tuple(float((loc.findtext(k) or "0").strip()) * scale for k in ("x", "y", "z"))  # type: ignore[return-value]
+
+
+def read_contacts(xml_path: Path) -> list[Contact]:
+    """The ground contacts of an aircraft file, in the order JSBSim numbers them."""
+    root = ET.parse(xml_path).getroot()
+    gr = root.find("ground_reactions")
+    out = []
+    if gr is None:
+        return out
+    for c in gr.findall("contact"):
+        loc = c.find("location")
+        x, y, z = _loc_m(loc) if loc is not None else (0.0, 0.0, 0.0)
+        out.append(
+            Contact(
+                name=c.get("name", ""),
+                kind=c.get("type", "BOGEY").upper(),
+                x_m=x,
+                y_m=y,
+                z_m=z,
+                brake_group=(c.findtext("brake_group") or "NONE").strip().upper(),
+            )
+        )
+    return out
+
+
+def _derive_bundled(at: AircraftType) -> Path:
+    """Write (once) a copy of a bundled aircraft with payload stations and a tail point added."""
+    src = JSBSIM_ROOT / "aircraft" / at.name / f"{at.name}.xml"
+    text = src.read_bytes()
+    key = hashlib.sha256(text + repr(("derive-v2", at.payload_x_m, at.tail_x_m, at.tail_strike_pitch_deg)).encode()).hexdigest()[:12]
+    out_dir = _CACHE_ROOT / key
+    out = out_dir / at.name / f"{at.name}.xml"
+    if out.exists():
+        return out_dir
+    tree = ET.ElementTree(ET.fromstring(text))
+    root = tree.getroot()
+    for tag in ("input", "output"):  # sockets and log files of the original are not wanted here
+        for el in root.findall(tag):
+            root.remove(el)
+    mb = root.find("mass_balance")
+    if mb is None or at.payload_x_m is None:
+        raise ValueError(f"{at.name}: bundled metadata needs [stand] payload_x_m and a mass_balance")
+    cg = mb.find("location")
+    z_cg_in = float(cg.findtext("z") or 0.0) if cg is not None else 0.0
+    for name, x_m in zip(("payload_fwd", "payload_aft"), at.payload_x_m, strict=True):
+        pm = ET.SubElement(mb, "pointmass", {"name": name})
+        ET.SubElement(pm, "weight", {"unit": "LBS"}).text = "0"
+        loc = ET.SubElement(pm, "location", {"unit": "IN"})
+        ET.SubElement(loc, "x").text = f"{x_m / IN_M:.2f}"
+        ET.SubElement(loc, "y").text = "0"
+        ET.SubElement(loc, "z").text = f"{z_cg_in:.2f}"
+    contacts = read_contacts(src)
+    mains = [c for c in contacts if c.brake_group in ("LEFT", "RIGHT")]
+    if at.tail_x_m is not None and mains:
+        gr = root.find("ground_reactions")
+        assert gr is not None
+        xg = sum(c.x_m for c in mains) / len(mains)
+        zg = sum(c.z_m for c in mains) / len(mains)
+        # tail point height so that the tail touches at the documented pitch, mains on the ground
+        zt = zg + math.tan(math.radians(at.tail_strike_pitch_deg)) * (at.tail_x_m - xg)
+        c = ET.SubElement(gr, "contact", {"type": "STRUCTURE", "name": "TAIL"})
+        loc = ET.SubElement(c, "location", {"unit": "IN"})
+        ET.SubElement(loc, "x").text = f"{at.tail_x_m / IN_M:.2f}"
+        ET.SubElement(loc, "y").text = "0"
+        ET.SubElement(loc, "z").text = f"{zt / IN_M:.2f}"
+        ET.SubElement(c, "static_friction").text = "0.8"
+        ET.SubElement(c, "dynamic_friction").text = "0.5"
+        ET.SubElement(c, "spring_coeff", {"unit": "LBS/FT"}).text = "200000"
+        ET.SubElement(c, "damping_coeff", {"unit": "LBS/FT/SEC"}).text = "20000"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=out.parent, suffix=".tmp")
+    with os.fdopen(fd, "wb") as fh:
+        tree.write(fh, encoding="utf-8", xml_declaration=True)
+    os.replace(tmp, out)
+    return out_dir
+
+
+def aircraft_xml_path(at: AircraftType) -> Path:
+    """Path of the aircraft file JSBSim loads for this type."""
+    if at.source == "project":
+        return AIRCRAFT_DIR / at.name / f"{at.name}.xml"
+    return _derive_bundled(at) / at.name / f"{at.name}.xml"
+
+
+def new_fdm(at: AircraftType, dt_s: float) -> jsbsim.FGFDMExec:
+    """A fresh FGFDMExec with the type loaded, quiet, at the given step."""
+    os.environ.setdefault("JSBSIM_DEBUG", "0")  # no banner on stdout
+    fdm = jsbsim.FGFDMExec(str(JSBSIM_ROOT), None)
+    fdm.set_debug_level(0)
+    if at.source == "project":
+        fdm.set_aircraft_path(str(AIRCRAFT_DIR))
+        fdm.set_engine_path(str(ENGINE_DIR))
+        fdm.set_systems_path(str(SYSTEMS_DIR))
+    else:
+        fdm.set_aircraft_path(str(_derive_bundled(at)))
+        fdm.set_engine_path(str(JSBSIM_ROOT / "engine"))
+        fdm.set_systems_path(str(JSBSIM_ROOT / "systems"))
+    if not fdm.load_model(at.name):
+        raise RuntimeError(f"JSBSim could not load aircraft {at.name!r}")
+    fdm.set_dt(dt_s)
+    return fdm
+
+
+class Props:
+    """Fast handles on JSBSim properties (node objects instead of string lookups)."""
+
+    def __init__(self, fdm: jsbsim.FGFDMExec) -> None:
+        self._pm = fdm.get_property_manager()
+        self._fdm = fdm
+
+    def node(self, name: str) -> jsbsim.FGPropertyNode:
+        """The node of a property, created if it does not exist."""
+        n = self._pm.get_node(name, True)
+        if n is None:
+            raise KeyError(name)
+        return n
+
+
+@dataclass
+class State:
+    """The aircraft state the pilot, the predictor and the recorder see, SI."""
+
+    t_s: float
+    x_m: float  # along runway from brake-release point
+    y_m: float  # right of centreline
+    h_cg_m: float  # CG height above its height at rest (set by the stand)
+    h_low_m: float  # lowest contact point above the runway
+    tas_mps: float
+    cas_mps: float
+    gs_mps: float  # ground speed along the runway
+    vy_mps: float  # lateral ground speed (right)
+    climb_mps: float
+    theta_rad: float
+    phi_rad: float
+    psi_err_rad: float  # heading minus runway heading
+    q_rps: float
+    p_rps: float
+    r_rps: float
+    alpha_rad: float
+    beta_rad: float
+    nx: float  # specific force along the air velocity over g (the method's n_x)
+    nx_pilot: float  # JSBSim's body-axis n-pilot-x-norm, for comparison
+    nz: float
+    wow_main: bool
+    wow_nose: bool
+    wow_tail: bool
+    thrust_n: tuple[float, ...]
+    n2_pct: tuple[float, ...]
+    mass_kg: float
+    p_pa: float
+    t_k: float
+    rho_kgm3: float
+    gear_pos: float
+    ok: bool
+
+
+class FlightModel:
+    """One JSBSim aircraft on a runway, with SI accessors and command setters."""
+
+    def __init__(self, at: AircraftType, dt_s: float) -> None:
+        self.type = at
+        self.dt_s = dt_s
+        self.fdm = new_fdm(at, dt_s)
+        self.contacts = read_contacts(aircraft_xml_path(at))
+        self._contact_body: list[tuple[float, float, float]] = []
+        self._p = Props(self.fdm)
+        p = self._p.node
+        ne = at.engines
+        self.n_engines = ne
+        self._in = {
+            k: p(k)
+            for k in (
+                "simulation/sim-time-sec",
+                "position/from-start-neu-n-ft",
+                "position/from-start-neu-e-ft",
+                "position/h-agl-ft",
+                "velocities/vt-fps",
+                "velocities/vc-kts",
+                "velocities/v-north-fps",
+                "velocities/v-east-fps",
+                "velocities/v-down-fps",
+                "attitude/theta-rad",
+                "attitude/phi-rad",
+                "attitude/psi-rad",
+                "velocities/p-rad_sec",
+                "velocities/q-rad_sec",
+                "velocities/r-rad_sec",
+                "aero/alpha-rad",
+                "aero/beta-rad",
+                "forces/fbx-total-lbs",
+                "forces/fby-total-lbs",
+                "forces/fbz-total-lbs",
+                "forces/fbx-weight-lbs",
+                "forces/fby-weight-lbs",
+                "forces/fbz-weight-lbs",
+                "velocities/u-aero-fps",
+                "velocities/v-aero-fps",
+                "velocities/w-aero-fps",
+                "accelerations/n-pilot-x-norm",
+                "accelerations/Nz",
+                "inertia/weight-lbs",
+                "atmosphere/P-psf",
+                "atmosphere/T-R",
+                "atmosphere/rho-slugs_ft3",
+                "gear/gear-pos-norm",
+            )
+        }
+        self._thrust = [p(f"propulsion/engine[{i}]/thrust-lbs") for i in range(ne)]
+        self._n2 = [p(f"propulsion/engine[{i}]/n2") for i in range(ne)]
+        self._wow = [p(f"gear/unit[{i}]/WOW") for i in range(len(self.contacts))]
+        self._contact_body: list[tuple[float, float, float]] = []
+        self.i_nose = [i for i, c in enumerate(self.contacts) if c.kind == "BOGEY" and c.brake_group == "NONE"]
+        self.i_main = [i for i, c in enumerate(self.contacts) if c.brake_group in ("LEFT", "RIGHT")]
+        self.i_tail = [i for i, c in enumerate(self.contacts) if c.name.upper() == "TAIL"]
+        self._out_throttle = [p(f"fcs/throttle-cmd-norm[{i}]") for i in range(ne)]
+        self._out = {
+            k: p(k)
+            for k in (
+                "fcs/elevator-cmd-norm",
+                "fcs/pitch-trim-cmd-norm",
+                "fcs/aileron-cmd-norm",
+                "fcs/rudder-cmd-norm",
+                "fcs/steer-cmd-norm",
+                "fcs/left-brake-cmd-norm",
+                "fcs/right-brake-cmd-norm",
+                "fcs/center-brake-cmd-norm",
+                "fcs/spoiler-cmd-norm",
+                "fcs/speedbrake-cmd-norm",
+                "fcs/flap-cmd-norm",
+                "gear/gear-cmd-norm",
+            )
+        }
+        self.heading_rad = 0.0
+        self.h_cg_rest_m = 0.0
+        self.x0_m = 0.0
+        self.y0_m = 0.0
+
+    # --- set-up -----------------------------------------------------------------------------
+    def set_mass_cg(self, gross_kg: float, cg_mac: float, fuel_kg: float | None = None) -> None:
+        """Load fuel and the two payload stations so that gross mass and CG come out as asked."""
+        at = self.type
+        fdm = self.fdm
+        fuel = at.fuel_kg if fuel_kg is None else fuel_kg
+        n_tanks = 0
+        while self._pm_has(f"propulsion/tank[{n_tanks}]/contents-lbs"):
+            n_tanks += 1
+        for i in range(2):
+            fdm[f"inertia/pointmass-weight-lbs[{i}]"] = 0.0
+        # spread fuel over the tanks in proportion to their capacity-ish (equal shares, capped)
+        empty_w_kg = fdm["inertia/empty-weight-lbs"] * LB_KG
+        fuel = max(0.0, min(fuel, gross_kg - empty_w_kg - 500.0))
+        share = fuel / max(n_tanks, 1)
+        for i in range(n_tanks):
+            fdm[f"propulsion/tank[{i}]/contents-lbs"] = share / LB_KG
+        fdm.run_ic()
+        w0_kg = fdm["inertia/weight-lbs"] * LB_KG
+        x0_m = fdm["inertia/cg-x-in"] * IN_M
+        wp = gross_kg - w0_kg
+        if wp < 0.0:
+            raise ValueError(f"mass.gross_kg {gross_kg:.0f} below empty + minimum fuel {w0_kg:.0f} kg")
+        xf = fdm["inertia/pointmass-location-X-inches[0]"] * IN_M
+        xa = fdm["inertia/pointmass-location-X-inches[1]"] * IN_M
+        x_target = at.cg_x_m(cg_mac)
+        # w_f + w_a = wp ; w_f xf + w_a xa = gross x_t - w0 x0
+        moment = gross_kg * x_target - w0_kg * x0_m
+        w_a = (moment - wp * xf) / (xa - xf) if wp > 0 else 0.0
+        w_f = wp - w_a
+        if wp > 0 and (w_a < -1e-6 or w_f < -1e-6):
+            lo = (w0_kg * x0_m + wp * xf) / gross_kg
+            hi = (w0_kg * x0_m + wp * xa) / gross_kg
+            raise ValueError(
+                f"mass.cg_mac {cg_mac:.3f} not reachable at {gross_kg:.0f} kg with this loading; "
+                f"allowed: {(lo - at.lemac_x_m) / at.mac_m:.3f} to {(hi - at.lemac_x_m) / at.mac_m:.3f}"
+            )
+        fdm["inertia/pointmass-weight-lbs[0]"] = max(w_f, 0.0) / LB_KG
+        fdm["inertia/pointmass-weight-lbs[1]"] = max(w_a, 0.0) / LB_KG
+
+    def _pm_has(self, name: str) -> bool:
+        return self.fdm.get_property_manager().hasNode(name)
+
+    def cg_mac(self) -> float:
+        """The model's current CG, fraction of MAC."""
+        return (self.fdm["inertia/cg-x-in"] * IN_M - self.type.lemac_x_m) / self.type.mac_m
+
+    def set_ambient(
+        self, isa_dev_c: float, qnh_pa: float, wind_north_mps: float, wind_east_mps: float
+    ) -> None:
+        """Temperature deviation, sea-level pressure (QNH) and a constant wind."""
+        fdm = self.fdm
+        fdm["atmosphere/delta-T"] = isa_dev_c * 1.8
+        fdm["atmosphere/P-sl-psf"] = qnh_pa / PSF_PA
+        fdm["atmosphere/wind-north-fps"] = wind_north_mps / FT_M
+        fdm["atmosphere/wind-east-fps"] = wind_east_mps / FT_M
+
+    def set_turbulence(self, level: str, wind_at_20ft_mps: float, seed: int) -> None:
+        """MIL-F-8785C turbulence of a severity (none/light/moderate/severe), seeded."""
+        fdm = self.fdm
+        fdm["atmosphere/randomseed"] = float(seed)
+        if level == "none":
+            fdm["atmosphere/turb-type"] = 0
+            return
+        fdm["atmosphere/turb-type"] = 3  # ttMilspec
+        fdm["atmosphere/turbulence/milspec/windspeed_at_20ft_fps"] = max(wind_at_20ft_mps, 2.0) / FT_M
+        fdm["atmosphere/turbulence/milspec/severity"] = {"light": 3, "moderate": 4, "severe": 6}[level]
+
+    def set_surface(self, rolling_mu: float, braking_mu: float) -> None:
+        """Rolling and maximum braking friction coefficients of the wheels on this surface."""
+        for i, c in enumerate(self.contacts):
+            if c.kind != "BOGEY":
+                continue
+            self.fdm[f"gear/unit[{i}]/rolling_friction_coeff"] = rolling_mu
+            if c.brake_group in ("LEFT", "RIGHT"):  # braked wheels: the anti-skid limit
+                self.fdm[f"gear/unit[{i}]/static_friction_coeff"] = braking_mu
+                self.fdm[f"gear/unit[{i}]/dynamic_friction_coeff"] = 0.8 * braking_mu
+
+    def place_on_runway(
+        self,
+        elevation_m: float,
+        heading_deg: float,
+        flaps_cmd_norm: float,
+        wind_north_mps: float = 0.0,
+        wind_east_mps: float = 0.0,
+    ) -> None:
+        """Initial conditions: at rest on the runway threshold in a steady wind, engines at idle."""
+        fdm = self.fdm
+        self.heading_rad = math.radians(heading_deg)
+        contacts_z = [c.z_m for c in self.contacts if c.kind == "BOGEY"]
+        cg_z = fdm["inertia/cg-z-in"] * IN_M
+        h0 = cg_z - min(contacts_z) if contacts_z else 3.0
+        fdm["ic/lat-geod-deg"] = 0.0
+        fdm["ic/long-gc-deg"] = 0.0
+        fdm["ic/terrain-elevation-ft"] = elevation_m / FT_M
+        fdm["ic/h-agl-ft"] = (h0 + 0.05) / FT_M
+        fdm["ic/psi-true-deg"] = heading_deg
+        fdm["ic/theta-deg"] = 0.0
+        fdm["ic/phi-deg"] = 0.0
+        fdm["ic/u-fps"] = 0.0
+        fdm["ic/v-fps"] = 0.0
+        fdm["ic/w-fps"] = 0.0
+        fdm["ic/p-rad_sec"] = 0.0
+        fdm["ic/q-rad_sec"] = 0.0
+        fdm["ic/r-rad_sec"] = 0.0
+        speed = math.hypot(wind_north_mps, wind_east_mps)
+        fdm["ic/vw-mag-fps"] = speed / FT_M
+        # JSBSim's IC wind direction is where the wind blows FROM
+        fdm["ic/vw-dir-deg"] = math.degrees(math.atan2(-wind_east_mps, -wind_north_mps)) % 360.0 if speed else 0.0
+        fdm["fcs/flap-cmd-norm"] = flaps_cmd_norm
+        fdm["gear/gear-cmd-norm"] = 1.0
+        fdm["gear/gear-pos-norm"] = 1.0
+        if not fdm.run_ic():
+            raise RuntimeError("JSBSim rejected the initial conditions")
+        fdm["propulsion/set-running"] = -1
+        self._update_contact_offsets()
+        for i in range(self.n_engines):
+            self._out_throttle[i].set_double_value(0.0)
+
+    def mark_datum(self) -> None:
+        """Take the present position as the brake-release point and the CG height as h = 0."""
+        n = self._in
+        self.x0_m, self.y0_m = self._xy_raw()
+        self.h_cg_rest_m = n["position/h-agl-ft"].get_double_value() * FT_M
+        self._update_contact_offsets()
+
+    def _update_contact_offsets(self) -> None:
+        """Body-axis offsets of the contact points from the CG (x fwd, y right, z down), m."""
+        f = self.fdm
+        xc, yc, zc = (f[f"inertia/cg-{a}-in"] * IN_M for a in "xyz")
+        self._contact_body = [(-(c.x_m - xc), c.y_m - yc, -(c.z_m - zc)) for c in self.contacts]
+
+    def _xy_raw(self) -> tuple[float, float]:
+        n = self._in
+        north = n["position/from-start-neu-n-ft"].get_double_value() * FT_M
+        east = n["position/from-start-neu-e-ft"].get_double_value() * FT_M
+        c, s = math.cos(self.heading_rad), math.sin(self.heading_rad)
+        return north * c + east * s, -north * s + east * c
+
+    # --- running ----------------------------------------------------------------------------
+    def step(self) -> bool:
+        """Advance the flight model one step; False if JSBSim stopped."""
+        return bool(self.fdm.run())
+
+    def set_engine_running(self, engine_index: int, running: bool) -> None:
+        """Cut (flame out) or relight one engine (0-based JSBSim index)."""
+        self.fdm["propulsion/active_engine"] = engine_index
+        self.fdm["propulsion/cutoff_cmd"] = 0 if running else 1
+        if not running:
+            self.fdm[f"propulsion/engine[{engine_index}]/set-running"] = 0
+
+    def command(
+        self,
+        throttle: tuple[float, ...],
+        elevator: float,
+        aileron: float,
+        rudder: float,
+        steer: float,
+        brake: float,
+        spoiler: float,
+        gear_down: bool,
+        pitch_trim: float,
+    ) -> None:
+        """Send the pilot's commands (normalised, JSBSim sign conventions)."""
+        for node, v in zip(self._out_throttle, throttle, strict=False):
+            node.set_double_value(v)
+        o = self._out
+        o["fcs/elevator-cmd-norm"].set_double_value(elevator)
+        o["fcs/pitch-trim-cmd-norm"].set_double_value(pitch_trim)
+        o["fcs/aileron-cmd-norm"].set_double_value(aileron)
+        o["fcs/rudder-cmd-norm"].set_double_value(rudder)
+        o["fcs/steer-cmd-norm"].set_double_value(steer)
+        o["fcs/left-brake-cmd-norm"].set_double_value(brake)
+        o["fcs/right-brake-cmd-norm"].set_double_value(brake)
+        o["fcs/center-brake-cmd-norm"].set_double_value(brake)
+        o["fcs/spoiler-cmd-norm"].set_double_value(spoiler)
+        o["fcs/speedbrake-cmd-norm"].set_double_value(spoiler)
+        o["gear/gear-cmd-norm"].set_double_value(1.0 if gear_down else 0.0)
+
+    def state(self) -> State:
+        """Read the present state (SI)."""
+        n = self._in
+        g = lambda k: n[k].get_double_value()  # noqa: E731
+        x_raw, y_raw = self._xy_raw()
+        c, s = math.cos(self.heading_rad), math.sin(self.heading_rad)
+        vn, ve = g("velocities/v-north-fps") * FT_M, g("velocities/v-east-fps") * FT_M
+        w_lbs = g("inertia/weight-lbs")
+        # specific force at the CG: all forces except gravity, body axes
+        fx = g("forces/fbx-total-lbs") - g("forces/fbx-weight-lbs")
+        fy = g("forces/fby-total-lbs") - g("forces/fby-weight-lbs")
+        fz = g("forces/fbz-total-lbs") - g("forces/fbz-weight-lbs")
+        u, v, w = g("velocities/u-aero-fps"), g("velocities/v-aero-fps"), g("velocities/w-aero-fps")
+        vt = math.sqrt(u * u + v * v + w * w)
+        nx = (fx * u + fy * v + fz * w) / (vt * w_lbs) if vt > 0.5 else fx / w_lbs
+        psi = g("attitude/psi-rad")
+        psi_err = (psi - self.heading_rad + math.pi) % (2 * math.pi) - math.pi
+        th, ph = g("attitude/theta-rad"), g("attitude/phi-rad")
+        sth, cth, sph, cph = math.sin(th), math.cos(th), math.sin(ph), math.cos(ph)
+        h_agl_cg = g("position/h-agl-ft") * FT_M
+        # height of each contact point: CG height minus the down component of its offset
+        low = min(h_agl_cg - (-sth * xb + sph * cth * yb + cph * cth * zb) for xb, yb, zb in self._contact_body)
+        wow = [bool(x.get_double_value()) for x in self._wow]
+        h_cg = h_agl_cg
+        tas = g("velocities/vt-fps") * FT_M
+        ok = math.isfinite(h_cg) and math.isfinite(tas) and math.isfinite(x_raw)
+        return State(
+            t_s=g("simulation/sim-time-sec"),
+            x_m=x_raw - self.x0_m,
+            y_m=y_raw - self.y0_m,
+            h_cg_m=h_cg - self.h_cg_rest_m,
+            h_low_m=max(0.0, low),
+            tas_mps=tas,
+            cas_mps=g("velocities/vc-kts") * KT_MPS,
+            gs_mps=vn * c + ve * s,
+            vy_mps=-vn * s + ve * c,
+            climb_mps=-g("velocities/v-down-fps") * FT_M,
+            theta_rad=g("attitude/theta-rad"),
+            phi_rad=g("attitude/phi-rad"),
+            psi_err_rad=psi_err,
+            q_rps=g("velocities/q-rad_sec"),
+            p_rps=g("velocities/p-rad_sec"),
+            r_rps=g("velocities/r-rad_sec"),
+            alpha_rad=g("aero/alpha-rad"),
+            beta_rad=g("aero/beta-rad"),
+            nx=nx,
+            nx_pilot=g("accelerations/n-pilot-x-norm"),
+            nz=g("accelerations/Nz"),
+            wow_main=any(wow[i] for i in self.i_main),
+            wow_nose=any(wow[i] for i in self.i_nose),
+            wow_tail=any(wow[i] for i in self.i_tail),
+            thrust_n=tuple(t.get_double_value() * LBF_N for t in self._thrust),
+            n2_pct=tuple(t.get_double_value() for t in self._n2),
+            mass_kg=w_lbs * LB_KG,
+            p_pa=g("atmosphere/P-psf") * PSF_PA,
+            t_k=g("atmosphere/T-R") / 1.8,
+            rho_kgm3=g("atmosphere/rho-slugs_ft3") * SLUGFT3_KGM3,
+            gear_pos=g("gear/gear-pos-norm"),
+            ok=ok,
+        )

@@ -1,0 +1,268 @@
+"""Pilot automation: flies the takeoff the way a flight manual says.
+
+Phases: hold (brakes on), roll (thrust per procedure, centreline keeping with pedals:
+rudder and nosewheel steering), rotate at VR at a set pitch rate to the takeoff attitude,
+airborne (pitch for the climb speed, wings level, gear up after positive rate), and a
+rejected takeoff (idle, maximum braking, spoilers). The airborne energy control system is
+a separate object that can take over the airborne pitch and throttle channels.
+
+Sign conventions (JSBSim): elevator -1 = nose up; rudder + = nose left; steer + = nose
+right; aileron + = roll right. Pedal command u here: + = yaw right.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from enum import Enum
+
+from dynamics.model import State
+from dynamics.units import KT_MPS
+
+
+class Phase(str, Enum):
+    """Flight phase of the automation."""
+
+    HOLD = "hold"
+    ROLL = "roll"
+    ROTATE = "rotate"
+    AIRBORNE = "airborne"
+    REJECT = "reject"
+    STOPPED = "stopped"
+
+
+@dataclass
+class Commands:
+    """Normalised pilot commands."""
+
+    throttle: list[float]
+    elevator: float = 0.0
+    aileron: float = 0.0
+    rudder: float = 0.0
+    steer: float = 0.0
+    brake: float = 0.0
+    spoiler: float = 0.0
+    gear_down: bool = True
+    pitch_trim: float = 0.0
+
+
+@dataclass
+class PilotSettings:
+    """The pilot's parameters for one run (speeds CAS, m/s)."""
+
+    n_engines: int
+    v1_mps: float
+    vr_mps: float
+    v2_mps: float
+    takeoff_throttle: float  # throttle lever of takeoff thrust (derate included)
+    advance_time_s: float  # idle to takeoff thrust lever travel time
+    static_takeoff: bool  # brakes held until thrust is set, else rolling takeoff
+    rotation_rate_dps: float
+    takeoff_pitch_deg: float  # initial takeoff attitude target
+    tail_strike_pitch_deg: float
+    climb_speed_mps: float  # all-engine climb speed (V2 + increment)
+    gear_up_delay_s: float
+    wheelbase_m: float
+    max_steer_deg: float
+
+
+def _clip(v: float, lo: float, hi: float) -> float:
+    return lo if v < lo else hi if v > hi else v
+
+
+@dataclass
+class Pilot:
+    """The takeoff automation: call update() at the control rate with the latest state."""
+
+    s: PilotSettings
+    dt_s: float
+    phase: Phase = Phase.HOLD
+    t_release_s: float | None = None
+    failed: set[int] = field(default_factory=set)
+    reject_at_s: float | None = None
+    lever: float = 0.0
+    _yaw_i: float = 0.0
+    _pitch_i: float = 0.0
+    _theta_cmd_deg: float = 0.0
+    _t_liftoff_s: float | None = None
+    _t_positive_s: float | None = None
+    gear_down: bool = True
+    thrust_set: bool = False
+    _n2_prev: tuple[float, ...] = ()
+    events: list[tuple[str, float]] = field(default_factory=list)
+    pitch_override: float | None = None  # energy control: commanded pitch, deg
+    throttle_override: float | None = None  # energy control: commanded lever
+
+    def _event(self, name: str, t_s: float) -> None:
+        self.events.append((name, t_s))
+
+    def fail_engine(self, idx: int) -> None:
+        """Note that engine idx (0-based) has failed; its lever is retarded."""
+        self.failed.add(idx)
+
+    def order_reject(self, t_s: float) -> None:
+        """Start a rejected takeoff at t_s (if still on the ground)."""
+        if self.phase in (Phase.HOLD, Phase.ROLL, Phase.ROTATE) and self.reject_at_s is None:
+            self.reject_at_s = t_s
+
+    # --- channels -----------------------------------------------------------------------------
+    def _pedals(self, st: State, airborne: bool) -> tuple[float, float]:
+        """Rudder and steering commands keeping the centreline (ground) or zero sideslip (air)."""
+        v = max(st.gs_mps, 1.0)
+        if airborne:
+            # yaw damper + sideslip to zero, integrator trims the engine-out moment
+            err = st.beta_rad * 4.0 - st.r_rps * 1.5
+            self._yaw_i = _clip(self._yaw_i + st.beta_rad * 4.0 * self.dt_s * 0.8, -1.0, 1.0)
+            u = _clip(err + self._yaw_i, -1.0, 1.0)
+            return -u, 0.0
+        look_m = max(60.0, 4.0 * v)
+        psi_cmd = -math.atan2(st.y_m, look_m)
+        e_psi = psi_cmd - st.psi_err_rad
+        r_cmd = _clip(1.5 * e_psi, -0.1, 0.1)
+        err = r_cmd - st.r_rps
+        q_scale = _clip((v / 40.0) ** 2, 0.05, 4.0)
+        self._yaw_i = _clip(self._yaw_i + 4.0 * e_psi * self.dt_s / max(q_scale, 0.3), -1.0, 1.0)
+        u = _clip(20.0 * err / max(q_scale, 0.3) + self._yaw_i, -1.0, 1.0)
+        # nosewheel: geometric yaw rate, authority faded with speed (pedal steering)
+        steer_deg = math.degrees(math.atan(r_cmd * self.s.wheelbase_m / v)) + math.degrees(
+            math.atan(err * self.s.wheelbase_m / v)
+        )
+        steer = _clip(steer_deg / self.s.max_steer_deg, -1.0, 1.0) * _clip(15.0 / v, 0.0, 1.0)
+        steer = _clip(steer, -7.0 / self.s.max_steer_deg, 7.0 / self.s.max_steer_deg) if v > 15 else steer
+        return -u, steer
+
+    def _wings(self, st: State) -> float:
+        return _clip(-2.0 * st.phi_rad - 0.8 * st.p_rps, -1.0, 1.0)
+
+    def _elevator_for_pitch(self, st: State, theta_cmd_deg: float, q_cmd_dps: float) -> float:
+        qbar_ratio = _clip((st.cas_mps / max(self.s.vr_mps, 1.0)) ** 2, 0.3, 3.0)
+        e_deg = theta_cmd_deg - math.degrees(st.theta_rad)
+        eq = q_cmd_dps - math.degrees(st.q_rps)
+        self._pitch_i = _clip(self._pitch_i + 0.25 * e_deg * self.dt_s, -0.8, 0.8)
+        pull = (0.25 * e_deg + 0.35 * eq) / qbar_ratio + self._pitch_i
+        return _clip(-pull, -1.0, 1.0)
+
+    # --- the step -----------------------------------------------------------------------------
+    def update(self, st: State) -> Commands:
+        """One control step: phase logic and the channel laws."""
+        s = self.s
+        t = st.t_s
+        n = s.n_engines
+        cmd = Commands(throttle=[0.0] * n)
+        on_ground = st.wow_main or st.wow_nose
+
+        if self.reject_at_s is not None and t >= self.reject_at_s and self.phase in (
+            Phase.HOLD,
+            Phase.ROLL,
+            Phase.ROTATE,
+        ):
+            self.phase = Phase.REJECT
+            self._event("reject", t)
+
+        if self.phase == Phase.HOLD:
+            cmd.brake = 1.0
+            if s.static_takeoff:
+                self.lever = min(s.takeoff_throttle, self.lever + self.dt_s * s.takeoff_throttle / s.advance_time_s)
+                if self.lever >= s.takeoff_throttle and self._spooled(st):
+                    self._release(t)
+                    self.thrust_set = True
+                    self._event("thrust_set", t)
+            else:
+                self._release(t)
+
+        if self.phase in (Phase.ROLL, Phase.ROTATE, Phase.AIRBORNE):
+            if self.lever < s.takeoff_throttle:
+                self.lever = min(s.takeoff_throttle, self.lever + self.dt_s * s.takeoff_throttle / s.advance_time_s)
+            elif not self.thrust_set and self._spooled(st):
+                self.thrust_set = True
+                self._event("thrust_set", t)
+
+        if self.phase == Phase.ROLL:
+            cmd.rudder, cmd.steer = self._pedals(st, airborne=False)
+            cmd.aileron = self._wings(st)
+            cmd.elevator = 0.0
+            self._pitch_i = 0.0
+            if st.cas_mps >= s.vr_mps:
+                self.phase = Phase.ROTATE
+                self._theta_cmd_deg = math.degrees(st.theta_rad)
+                self._event("rotate", t)
+
+        if self.phase == Phase.ROTATE:
+            target = min(s.takeoff_pitch_deg, s.tail_strike_pitch_deg - 1.5)
+            self._theta_cmd_deg = min(target, self._theta_cmd_deg + s.rotation_rate_dps * self.dt_s)
+            q_cmd = s.rotation_rate_dps if self._theta_cmd_deg < target else 0.0
+            cmd.elevator = self._elevator_for_pitch(st, self._theta_cmd_deg, q_cmd)
+            cmd.rudder, cmd.steer = self._pedals(st, airborne=False)
+            cmd.aileron = self._wings(st)
+            if not on_ground:
+                if self._t_liftoff_s is None:
+                    self._t_liftoff_s = t
+                if t - self._t_liftoff_s > 0.5:
+                    self.phase = Phase.AIRBORNE
+                    self._yaw_i = -cmd.rudder  # bumpless pedal hand-over
+            else:
+                self._t_liftoff_s = None
+
+        if self.phase == Phase.AIRBORNE:
+            oei = bool(self.failed)
+            v_target = s.v2_mps if oei else s.climb_speed_mps
+            if self.pitch_override is not None:
+                theta_c = self.pitch_override
+            else:
+                # pitch for speed: too fast or accelerating -> more pitch; rate-limited, bounded.
+                # dV/dt from the specific force: g (n_x - sin(gamma)), free of airspeed noise.
+                dv = st.cas_mps - v_target
+                gamma = math.asin(_clip(st.climb_mps / max(st.tas_mps, 1.0), -1.0, 1.0))
+                vdot = 9.80665 * (st.nx - math.sin(gamma))
+                rate = _clip(0.15 * dv + 1.5 * vdot, -2.0, 2.0)
+                self._theta_cmd_deg = _clip(self._theta_cmd_deg + rate * self.dt_s, 0.0, 20.0)
+                theta_c = self._theta_cmd_deg
+            cmd.elevator = self._elevator_for_pitch(st, theta_c, 0.0)
+            cmd.rudder, cmd.steer = self._pedals(st, airborne=True)
+            cmd.aileron = self._wings(st)
+            if st.climb_mps > 1.0 and st.h_cg_m > 3.0:
+                if self._t_positive_s is None:
+                    self._t_positive_s = t
+                    self._event("positive_rate", t)
+                if self.gear_down and t - self._t_positive_s >= s.gear_up_delay_s:
+                    self.gear_down = False
+                    self._event("gear_up", t)
+
+        if self.phase == Phase.REJECT:
+            self.lever = 0.0
+            cmd.brake = 1.0
+            cmd.spoiler = 1.0
+            cmd.rudder, cmd.steer = self._pedals(st, airborne=False)
+            cmd.aileron = self._wings(st)
+            cmd.elevator = 0.3
+            if st.gs_mps < 0.3:
+                self.phase = Phase.STOPPED
+                self._event("stopped", t)
+
+        if self.phase == Phase.STOPPED:
+            self.lever = 0.0
+            cmd.brake = 1.0
+
+        lever = self.lever if self.throttle_override is None else self.throttle_override
+        cmd.throttle = [0.0 if i in self.failed else lever for i in range(n)]
+        cmd.gear_down = self.gear_down
+        return cmd
+
+    def _release(self, t: float) -> None:
+        self.phase = Phase.ROLL
+        self.t_release_s = t
+        self._event("brake_release", t)
+
+    def _spooled(self, st: State) -> bool:
+        live = [v for i, v in enumerate(st.n2_pct) if i not in self.failed]
+        prev = self._n2_prev
+        self._n2_prev = st.n2_pct
+        if not prev or not live:
+            return False
+        rate = max(abs(a - b) for a, b in zip(st.n2_pct, prev, strict=False)) / self.dt_s
+        return rate < 0.3  # %/s: N2 settled
+
+
+def climb_speed_mps(v2_mps: float, increment_kt: float) -> float:
+    """All-engine initial climb speed, CAS m/s: V2 plus an increment in knots."""
+    return v2_mps + increment_kt * KT_MPS

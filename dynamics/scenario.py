@@ -1,0 +1,342 @@
+"""The takeoff scenario: one pydantic model for files, the command line, the browser and the API.
+
+All values are SI (or degrees, hPa, kt-free): the edges convert. Unknown keys are errors.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import tomllib
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", validate_assignment=True)
+
+
+class Mass(_Strict):
+    """Gross mass and centre of gravity."""
+
+    gross_kg: Annotated[float, Field(ge=40_000.0, le=400_000.0, description="takeoff gross mass, kg")] = 90_000.0
+    cg_mac: Annotated[
+        float, Field(ge=0.10, le=0.50, description="CG position, fraction of the MAC from its leading edge")
+    ] = 0.35
+
+
+class Airfield(_Strict):
+    """Runway, declared distances and surface."""
+
+    elevation_m: Annotated[float, Field(ge=-400.0, le=4500.0, description="airfield elevation, m")] = 0.0
+    runway_length_m: Annotated[float, Field(ge=1000.0, le=6000.0, description="runway length (TORA), m")] = 3000.0
+    runway_heading_deg: Annotated[float, Field(ge=0.0, lt=360.0, description="true runway heading, deg")] = 0.0
+    toda_m: Annotated[float | None, Field(ge=1000.0, le=8000.0, description="take-off distance available, m")] = None
+    asda_m: Annotated[float | None, Field(ge=1000.0, le=7000.0, description="accelerate-stop distance available, m")] = None
+    lineup_allowance_m: Annotated[
+        float, Field(ge=0.0, le=200.0, description="distance lost lining up, deducted from TORA/TODA/ASDA, m")
+    ] = 0.0
+    surface: Literal["dry", "wet"] = "dry"
+
+    @property
+    def tora_eff_m(self) -> float:
+        """Take-off run available after line-up, m."""
+        return self.runway_length_m - self.lineup_allowance_m
+
+    @property
+    def toda_eff_m(self) -> float:
+        """Take-off distance available after line-up, m."""
+        return (self.toda_m if self.toda_m is not None else self.runway_length_m) - self.lineup_allowance_m
+
+    @property
+    def asda_eff_m(self) -> float:
+        """Accelerate-stop distance available after line-up, m."""
+        return (self.asda_m if self.asda_m is not None else self.runway_length_m) - self.lineup_allowance_m
+
+    @model_validator(mode="after")
+    def _declared(self) -> Airfield:
+        if self.toda_m is not None and self.toda_m < self.runway_length_m:
+            raise ValueError("toda_m must be at least runway_length_m (TORA)")
+        if self.asda_m is not None and self.asda_m < self.runway_length_m:
+            raise ValueError("asda_m must be at least runway_length_m (TORA)")
+        return self
+
+
+class Weather(_Strict):
+    """Ambient conditions and wind."""
+
+    isa_dev_c: Annotated[float, Field(ge=-60.0, le=40.0, description="deviation from ISA temperature, degC")] = 0.0
+    oat_c: Annotated[
+        float | None, Field(ge=-60.0, le=55.0, description="outside air temperature at the field, degC (overrides isa_dev_c)")
+    ] = None
+    qnh_hpa: Annotated[float, Field(ge=940.0, le=1070.0, description="QNH, hPa")] = 1013.25
+    wind_speed_mps: Annotated[float, Field(ge=0.0, le=30.0, description="mean wind speed at 10 m, m/s")] = 0.0
+    wind_from_deg: Annotated[float, Field(ge=0.0, le=360.0, description="direction the wind blows from, deg true")] = 0.0
+    turbulence: Literal["none", "light", "moderate", "severe"] = "none"
+    turbulence_seed: Annotated[int, Field(ge=0, le=2**31 - 1, description="seed of the turbulence generator")] = 1
+
+
+class Obstacle(_Strict):
+    """The obstacle ahead: height above the runway-end elevation, distance past the runway end."""
+
+    height_m: Annotated[float, Field(ge=0.0, le=300.0, description="obstacle height, m")] = 100.0
+    distance_m: Annotated[
+        float, Field(ge=0.0, le=10_000.0, description="distance from the runway end to the obstacle, m")
+    ] = 1000.0
+
+
+class Procedure(_Strict):
+    """How the crew flies the takeoff (flight-manual style)."""
+
+    style: Literal["comfortable", "energetic"] = "comfortable"
+    flaps_deg: Annotated[float | None, Field(ge=0.0, le=45.0, description="takeoff flaps, deg (None: type default)")] = None
+    reduced_thrust: Annotated[
+        float | None,
+        Field(ge=0.6, le=1.0, description="comfortable only: takeoff thrust as a fraction of full rating (None: computed)"),
+    ] = None
+    v1_kmh: Annotated[float | None, Field(ge=100.0, le=400.0, description="V1 override, km/h CAS")] = None
+    vr_kmh: Annotated[float | None, Field(ge=100.0, le=400.0, description="VR override, km/h CAS")] = None
+    v2_kmh: Annotated[float | None, Field(ge=100.0, le=400.0, description="V2 override, km/h CAS")] = None
+    speeds_for_mass_kg: Annotated[
+        float | None, Field(ge=40_000.0, le=400_000.0, description="compute the V-speeds for this mass (wrong takeoff data)")
+    ] = None
+    rotation_rate_dps: Annotated[float, Field(ge=1.0, le=5.0, description="rotation pitch rate, deg/s")] = 3.0
+    climb_speed_increment_kt: Annotated[
+        float, Field(ge=0.0, le=40.0, description="all-engine initial climb speed above V2, kt")
+    ] = 10.0
+    gear_up_delay_s: Annotated[float, Field(ge=0.0, le=20.0, description="delay after positive rate to gear up, s")] = 2.0
+
+
+class Failure(_Strict):
+    """Engine failure: engines numbered as pilots count (1 = left, 2 = right); 0 = none."""
+
+    engine: Annotated[int, Field(ge=0, le=4, description="failed engine (0 = none, 1 = left, 2 = right)")] = 0
+    at_time_s: Annotated[float | None, Field(ge=0.0, le=600.0, description="failure time from brake release, s")] = None
+    at_speed_kmh: Annotated[float | None, Field(ge=0.0, le=400.0, description="failure at this calibrated airspeed, km/h")] = None
+    at_position_m: Annotated[float | None, Field(ge=0.0, le=6000.0, description="failure at this runway coordinate, m")] = None
+    at_v1: bool = False
+
+    @model_validator(mode="after")
+    def _one_trigger(self) -> Failure:
+        n = sum(x is not None for x in (self.at_time_s, self.at_speed_kmh, self.at_position_m)) + int(self.at_v1)
+        if self.engine != 0 and n != 1:
+            raise ValueError(
+                "a failed engine needs exactly one trigger: at_time_s, at_speed_kmh, at_position_m or at_v1"
+            )
+        return self
+
+
+class Reject(_Strict):
+    """Rejected takeoff: triggered by the failure (after a recognition delay) or at a speed."""
+
+    enabled: bool = False
+    trigger: Literal["failure", "speed"] = "failure"
+    at_speed_kmh: Annotated[float | None, Field(ge=0.0, le=400.0, description="reject at this CAS, km/h")] = None
+    recognition_delay_s: Annotated[float, Field(ge=0.0, le=5.0, description="failure recognition delay, s")] = 1.0
+    above_v1: bool = Field(default=False, description="reject even when the trigger comes after V1")
+
+    @model_validator(mode="after")
+    def _speed(self) -> Reject:
+        if self.enabled and self.trigger == "speed" and self.at_speed_kmh is None:
+            raise ValueError("reject.trigger = 'speed' needs reject.at_speed_kmh")
+        return self
+
+
+class Sim(_Strict):
+    """Simulation settings."""
+
+    dt_s: Annotated[float, Field(ge=1.0 / 480.0, le=1.0 / 50.0, description="flight-model time step, s")] = 1.0 / 120.0
+    control_every: Annotated[int, Field(ge=1, le=12, description="pilot automation runs every N model steps")] = 4
+    record_every: Annotated[int, Field(ge=1, le=120, description="time series sample every N model steps")] = 4
+    max_time_s: Annotated[float, Field(ge=10.0, le=600.0, description="simulated time cap, s")] = 180.0
+    energy_cap_m: Annotated[
+        float, Field(ge=0.0, le=20_000.0, description="how far past the obstacle to fly looking for the energy point, m")
+    ] = 3000.0
+    seed: Annotated[int, Field(ge=0, le=2**31 - 1, description="seed of the run's random draws")] = 0
+
+
+class Scenario(_Strict):
+    """A complete takeoff scenario."""
+
+    name: Annotated[str, Field(min_length=1, max_length=80)] = "default"
+    description: str = ""
+    aircraft: Annotated[str, Field(min_length=1, max_length=40, description="aircraft type name")] = "tu204"
+    mass: Mass = Field(default_factory=Mass)
+    airfield: Airfield = Field(default_factory=Airfield)
+    weather: Weather = Field(default_factory=Weather)
+    obstacle: Obstacle = Field(default_factory=Obstacle)
+    procedure: Procedure = Field(default_factory=Procedure)
+    failure: Failure = Field(default_factory=Failure)
+    reject: Reject = Field(default_factory=Reject)
+    sim: Sim = Field(default_factory=Sim)
+
+    @field_validator("aircraft", mode="before")
+    @classmethod
+    def _aircraft_str(cls, v: Any) -> Any:
+        return str(v) if isinstance(v, int) and not isinstance(v, bool) else v
+
+    @field_validator("aircraft")
+    @classmethod
+    def _aircraft_known(cls, v: str) -> str:
+        from dynamics.catalog import known_aircraft
+
+        names = known_aircraft()
+        if v not in names:
+            raise ValueError(f"unknown aircraft; allowed: {', '.join(sorted(names))}")
+        return v
+
+    @model_validator(mode="after")
+    def _mass_in_type_range(self) -> Scenario:
+        from dynamics.catalog import aircraft_type
+
+        at = aircraft_type(self.aircraft)
+        m = self.mass.gross_kg
+        if not at.min_takeoff_mass_kg <= m <= at.max_accepted_mass_kg:
+            raise ValueError(
+                f"mass.gross_kg: {m:.0f} kg outside the {self.aircraft} range; "
+                f"allowed: {at.min_takeoff_mass_kg:.0f} to {at.max_accepted_mass_kg:.0f} kg"
+            )
+        if self.failure.engine > at.engines:
+            raise ValueError(f"failure.engine: {self.failure.engine}; allowed: 0 to {at.engines}")
+        return self
+
+    def content_hash(self) -> str:
+        """SHA-256 of the canonical JSON of the scenario (16 hex digits)."""
+        blob = json.dumps(self.model_dump(mode="json"), sort_keys=True, separators=(",", ":"))
+        return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+
+class ScenarioError(Exception):
+    """Bad scenario input; carries one message per problem."""
+
+    def __init__(self, problems: list[str]) -> None:
+        super().__init__("\n".join(problems))
+        self.problems = problems
+
+
+def _fmt_loc(loc: tuple[Any, ...]) -> str:
+    return ".".join(str(p) for p in loc) if loc else "(scenario)"
+
+
+def field_range(loc: tuple[Any, ...], root: type[BaseModel] | None = None) -> tuple[Any, Any] | None:
+    """The (low, high) bounds declared on a scenario field, or None."""
+    cls: Any = root or Scenario
+    info = None
+    for part in loc:
+        fields = getattr(cls, "model_fields", None)
+        if not fields or part not in fields:
+            return None
+        info = fields[part]
+        cls = info.annotation
+    if info is None:
+        return None
+    lo = hi = None
+    for m in info.metadata:
+        lo = getattr(m, "ge", getattr(m, "gt", lo))
+        hi = getattr(m, "le", getattr(m, "lt", hi))
+    return (lo, hi) if lo is not None or hi is not None else None
+
+
+def _allowed_keys(loc: tuple[Any, ...]) -> list[str]:
+    cls: Any = Scenario
+    for part in loc[:-1]:
+        fields = getattr(cls, "model_fields", None)
+        if not fields or part not in fields:
+            return []
+        cls = fields[part].annotation
+    return list(getattr(cls, "model_fields", {}))
+
+
+def format_validation_error(err: ValidationError) -> list[str]:
+    """One human message per problem: the field, the value given, what is allowed."""
+    out = []
+    for e in err.errors():
+        loc = _fmt_loc(tuple(e["loc"]))
+        given = e.get("input")
+        msg = e["msg"].removeprefix("Value error, ")
+        allowed = ""
+        if e["type"] == "extra_forbidden":
+            msg = "unknown key"
+            keys = _allowed_keys(tuple(e["loc"]))
+            allowed = f" (allowed keys here: {', '.join(keys)})" if keys else ""
+        else:
+            rng = field_range(tuple(e["loc"]))
+            if rng is not None:
+                allowed = f" (allowed: {rng[0]} to {rng[1]})"
+        if isinstance(given, dict):
+            given_s = "{...}"
+        else:
+            given_s = repr(given)
+        out.append(f"{loc}: {msg}; given {given_s}{allowed}")
+    return out
+
+
+def _set_dotted(data: dict[str, Any], key: str, value: Any) -> None:
+    parts = key.split(".")
+    cur = data
+    for p in parts[:-1]:
+        nxt = cur.setdefault(p, {})
+        if not isinstance(nxt, dict):
+            raise ScenarioError([f"{key}: {p} is not a table"])
+        cur = nxt
+    cur[parts[-1]] = value
+
+
+def parse_set_value(text: str) -> Any:
+    """Parse a --set value: TOML scalar syntax (numbers, true/false, quoted strings), else a bare string."""
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        return text
+
+
+def apply_overrides(data: dict[str, Any], overrides: list[str]) -> dict[str, Any]:
+    """Apply KEY=VALUE dotted overrides to a raw scenario dict (in place, returned)."""
+    problems = []
+    for item in overrides:
+        if "=" not in item:
+            problems.append(f"--set {item!r}: expected KEY=VALUE")
+            continue
+        key, text = item.split("=", 1)
+        key = key.strip()
+        if not key:
+            problems.append(f"--set {item!r}: empty key")
+            continue
+        try:
+            _set_dotted(data, key, parse_set_value(text.strip()))
+        except ScenarioError as exc:
+            problems.extend(exc.problems)
+    if problems:
+        raise ScenarioError(problems)
+    return data
+
+
+def scenario_from_dict(data: dict[str, Any]) -> Scenario:
+    """Validate a raw dict into a Scenario, raising ScenarioError with one message per problem."""
+    try:
+        return Scenario.model_validate(data)
+    except ValidationError as err:
+        raise ScenarioError(format_validation_error(err)) from None
+
+
+def load_scenario_dict(path: Path) -> dict[str, Any]:
+    """Read a TOML scenario file into a raw dict, raising ScenarioError when unreadable or not TOML."""
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ScenarioError([f"{path}: cannot read: {exc.strerror}"]) from None
+    except UnicodeDecodeError:
+        raise ScenarioError([f"{path}: not a UTF-8 text file"]) from None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError([f"{path}: not valid TOML: {exc}"]) from None
+
+
+def load_scenario(path: Path, overrides: list[str] | None = None) -> Scenario:
+    """Load, override and validate a scenario file."""
+    data = load_scenario_dict(path)
+    data.pop("expect", None)  # checked by `app check`, not part of the run
+    return scenario_from_dict(apply_overrides(data, overrides or []))

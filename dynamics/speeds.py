@@ -1,0 +1,108 @@
+"""Flight-manual speeds computed from the model: VSR, V2, VR, V1 (calibrated airspeeds, m/s).
+
+- VSR: 1-g reference stall speed from the model's own CLmax, probed in free air (out of
+  ground effect) by sweeping the angle of attack in JSBSim with the takeoff flaps, gear down.
+- V2 = max(1.13 VSR, 1.10 VMCA)                        (CS 25.107(b), (c), twins)
+- VR = max(vr_over_v2 * V2, 1.05 VMCA)                 (CS 25.107(e); vr_over_v2 per type)
+- V1 = min(VR, max(VMCG, VR - 5 kt))                   (CS 25.107(a): VMCG <= V1 <= VR)
+  This is a documented stand-in rule until the balanced-field V1 lands.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+
+from dynamics.atmosphere import RHO0_KGM3, cas_from_eas_mps
+from dynamics.catalog import AircraftType, aircraft_type
+from dynamics.units import FT_M, G0_MPS2, KT_MPS, LBF_N, PSF_PA
+
+V1_BELOW_VR_KT = 5.0
+"""The stand-in V1 rule: V1 this many knots below VR (floored at VMCG)."""
+
+
+@functools.cache
+def clmax(name: str, flaps_deg: float) -> tuple[float, float]:
+    """(CLmax, alpha at CLmax in deg) of a type in free air with the given flaps, gear down."""
+    from dynamics.model import new_fdm
+
+    at = aircraft_type(name)
+    fdm = new_fdm(at, 1.0 / 120.0)
+    fdm["ic/h-agl-ft"] = 3000.0 / FT_M
+    fdm["ic/terrain-elevation-ft"] = 0.0
+    fdm["ic/vc-kts"] = 160.0
+    fdm["ic/gamma-deg"] = 0.0
+    fdm["fcs/flap-cmd-norm"] = at.flap_cmd_norm(flaps_deg)
+    fdm["fcs/flap-pos-norm"] = at.flap_cmd_norm(flaps_deg)
+    fdm["gear/gear-cmd-norm"] = 1.0
+    fdm["gear/gear-pos-norm"] = 1.0
+    sw_m2 = fdm["metrics/Sw-sqft"] * FT_M**2
+    best = (-1.0, 0.0)
+    for i in range(0, 61):
+        a_deg = i * 0.5
+        fdm["ic/alpha-deg"] = a_deg
+        fdm["ic/theta-deg"] = a_deg
+        fdm.run_ic()
+        # flaps settle through the FCS kinematic: force the position for the probe
+        fdm["fcs/flap-pos-norm"] = at.flap_cmd_norm(flaps_deg)
+        fdm.run_ic()
+        q_pa = fdm["aero/qbar-psf"] * PSF_PA
+        lift_n = fdm["forces/fwz-aero-lbs"] * LBF_N  # JSBSim wind axes: drag, side, lift
+        cl = lift_n / (q_pa * sw_m2)
+        if cl > best[0]:
+            best = (cl, a_deg)
+        elif cl < best[0] - 0.05:
+            break
+    return best
+
+
+@functools.cache
+def wing_area_m2(name: str) -> float:
+    """Reference wing area of a type, m^2."""
+    from dynamics.model import new_fdm
+
+    fdm = new_fdm(aircraft_type(name), 1.0 / 120.0)
+    return float(fdm["metrics/Sw-sqft"]) * FT_M**2
+
+
+@dataclass(frozen=True)
+class VSpeeds:
+    """Takeoff speeds, calibrated airspeed, m/s."""
+
+    vsr_mps: float
+    v1_mps: float
+    vr_mps: float
+    v2_mps: float
+    vmcg_mps: float
+    vmca_mps: float
+    clmax: float
+    flaps_deg: float
+
+
+def vsr_eas_mps(mass_kg: float, clmax_: float, wing_area_m2_: float) -> float:
+    """1-g stall speed, EAS m/s, from mass, CLmax and wing area."""
+    return math.sqrt(2.0 * mass_kg * G0_MPS2 / (RHO0_KGM3 * wing_area_m2_ * clmax_))
+
+
+def takeoff_speeds(
+    at: AircraftType, mass_kg: float, flaps_deg: float, p_pa: float, t_k: float
+) -> VSpeeds:
+    """Flight-manual V-speeds of a type at a mass, flaps and field pressure/temperature."""
+    cl, _ = clmax(at.name, flaps_deg)
+    vsr = cas_from_eas_mps(vsr_eas_mps(mass_kg, cl, wing_area_m2(at.name)), p_pa, t_k)
+    v2 = max(1.13 * vsr, 1.10 * at.vmca_mps)
+    vr = max(at.vr_over_v2 * v2, 1.05 * at.vmca_mps)
+    v1 = min(vr, max(at.vmcg_mps, vr - V1_BELOW_VR_KT * KT_MPS))
+    if at.vmcg_mps > vr:  # VR may not be below V1 >= VMCG
+        vr = v1 = at.vmcg_mps
+    return VSpeeds(
+        vsr_mps=vsr,
+        v1_mps=v1,
+        vr_mps=vr,
+        v2_mps=v2,
+        vmcg_mps=at.vmcg_mps,
+        vmca_mps=at.vmca_mps,
+        clmax=cl,
+        flaps_deg=flaps_deg,
+    )

@@ -1,0 +1,502 @@
+"""One takeoff: scenario in, time series and summary out. The one simulation loop of the stand.
+
+The same object runs headless (`python -m app run`), in tests, in campaign workers and behind
+the browser, which calls `advance()` in slices and reads `series`/`state` as it goes.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from dynamics.atmosphere import tas_from_cas_mps
+from dynamics.catalog import aircraft_type
+from dynamics.environment import Environment
+from dynamics.model import FlightModel, State
+from dynamics.performance import lever_for_thrust_fraction, reduced_thrust_fraction, static_thrust_n
+from dynamics.pilot import Phase, Pilot, PilotSettings, climb_speed_mps
+from dynamics.scenario import Scenario
+from dynamics.speeds import VSpeeds, takeoff_speeds
+from dynamics.units import FT_M, G0_MPS2, KMH_MPS
+
+SCREEN_HEIGHT_M = 35.0 * FT_M
+"""CS 25.111 screen height, dry runway, m."""
+RUNWAY_HALF_WIDTH_M = 22.5
+"""Half width of a 45 m runway, m."""
+SETTLE_TIME_S = 2.0
+"""Time on the brakes at idle before the takeoff starts (gear settles), s."""
+
+OUTCOMES = (
+    "cleared",
+    "obstacle_strike",
+    "overrun",
+    "rejected_stopped",
+    "rejected_overrun",
+    "diverged",
+    "runway_excursion",
+    "timeout",
+)
+
+SERIES_COLUMNS = (
+    "t_s",
+    "x_m",
+    "y_m",
+    "h_cg_m",
+    "h_low_m",
+    "tas_mps",
+    "cas_mps",
+    "gs_mps",
+    "climb_mps",
+    "energy_height_m",
+    "nx",
+    "nx_pilot_body",
+    "theta_deg",
+    "phi_deg",
+    "psi_err_deg",
+    "alpha_deg",
+    "thrust_total_n",
+    "lever",
+    "elevator_cmd",
+    "rudder_cmd",
+    "steer_cmd",
+    "brake_cmd",
+    "wow_main",
+    "gear_pos",
+    "phase",
+)
+PHASE_CODES = {p: i for i, p in enumerate(Phase)}
+
+
+@dataclass
+class Event:
+    """Something that happened during the run, with its time and runway coordinate."""
+
+    name: str
+    t_s: float
+    x_m: float
+    cas_mps: float
+    h_low_m: float
+
+    def as_dict(self) -> dict[str, float | str]:
+        """JSON form."""
+        return {
+            "name": self.name,
+            "t_s": round(self.t_s, 4),
+            "x_m": round(self.x_m, 3),
+            "cas_mps": round(self.cas_mps, 3),
+            "h_m": round(self.h_low_m, 3),
+        }
+
+
+@dataclass
+class Observer:
+    """Something fed the state at every control step (the predictor, the UI)."""
+
+    callback: Callable[[State], None]
+
+
+class TakeoffSim:
+    """A takeoff in progress. Build it, call advance() until done, then summary()."""
+
+    def __init__(self, sc: Scenario) -> None:
+        self.sc = sc
+        self.at = aircraft_type(sc.aircraft)
+        at = self.at
+        self.env = Environment.from_scenario(sc)
+        self.dt_s = sc.sim.dt_s
+        self.model = FlightModel(at, self.dt_s)
+        self.flaps_deg = sc.procedure.flaps_deg if sc.procedure.flaps_deg is not None else at.takeoff_flaps_deg
+        self.model.set_mass_cg(sc.mass.gross_kg, sc.mass.cg_mac)
+        e = self.env
+        # ambient first (the IC is computed in it), again after run_ic, which resets the wind
+        self.model.set_ambient(e.isa_dev_c, e.qnh_pa, 0.0, 0.0)
+        self.model.place_on_runway(
+            sc.airfield.elevation_m,
+            sc.airfield.runway_heading_deg,
+            at.flap_cmd_norm(self.flaps_deg),
+            e.wind_north_mps,
+            e.wind_east_mps,
+        )
+        self.model.set_ambient(e.isa_dev_c, e.qnh_pa, e.wind_north_mps, e.wind_east_mps)
+        self.model.set_turbulence(sc.weather.turbulence, sc.weather.wind_speed_mps, sc.weather.turbulence_seed)
+        self.model.set_surface(e.rolling_mu, e.braking_mu)
+        self.speeds = self._speeds()
+        self.thrust_fraction = self._thrust_fraction()
+        contacts = self.model.contacts
+        noses = [c for c in contacts if c.kind == "BOGEY" and c.brake_group == "NONE"]
+        mains = [c for c in contacts if c.brake_group in ("LEFT", "RIGHT")]
+        wheelbase = abs(np.mean([c.x_m for c in mains]) - np.mean([c.x_m for c in noses])) if noses and mains else 15.0
+        style = sc.procedure.style
+        self.pilot = Pilot(
+            PilotSettings(
+                n_engines=at.engines,
+                v1_mps=self.speeds.v1_mps,
+                vr_mps=self.speeds.vr_mps,
+                v2_mps=self.speeds.v2_mps,
+                takeoff_throttle=lever_for_thrust_fraction(self.thrust_fraction),
+                advance_time_s=2.0 if style == "energetic" else 8.0,
+                static_takeoff=style == "energetic",
+                rotation_rate_dps=sc.procedure.rotation_rate_dps,
+                takeoff_pitch_deg=min(12.5, at.tail_strike_pitch_deg - 2.0),
+                tail_strike_pitch_deg=at.tail_strike_pitch_deg,
+                climb_speed_mps=climb_speed_mps(self.speeds.v2_mps, sc.procedure.climb_speed_increment_kt),
+                gear_up_delay_s=sc.procedure.gear_up_delay_s,
+                wheelbase_m=float(wheelbase),
+                max_steer_deg=10.0,
+            ),
+            dt_s=self.dt_s * sc.sim.control_every,
+        )
+        self._max_steer_from_file()
+        # geometry of the test
+        self.x_end_m = sc.airfield.tora_eff_m
+        self.x_asda_m = sc.airfield.asda_eff_m
+        self.x_obs_m = self.x_end_m + sc.obstacle.distance_m
+        self.h_obs_m = sc.obstacle.height_m
+        self.v2_tas_mps = tas_from_cas_mps(self.speeds.v2_mps, e.p_pa, e.t_k)
+        self.e_req_m = self.h_obs_m + self.v2_tas_mps**2 / (2.0 * G0_MPS2)
+        # bookkeeping
+        self.series: dict[str, list[float]] = {k: [] for k in SERIES_COLUMNS}
+        self.events: list[Event] = []
+        self.observers: list[Observer] = []
+        self.steps = 0
+        self.outcome: str | None = None
+        self.outcome_reason = ""
+        self.done = False
+        self.state: State | None = None
+        self._k = 0
+        self._failed = False
+        self._t_fail_s: float | None = None
+        self._seen: set[str] = set()
+        self._airborne_once = False
+        self.obstacle_clearance_m: float | None = None
+        self.x_energy_m: float | None = None
+        self.min_speed_after_liftoff_mps: float | None = None
+        self.min_speed_after_35ft_mps: float | None = None
+        self.max_abs_y_ground_m = 0.0
+        self.tail_strike = False
+        self.wall_time_s = 0.0
+        self._settle()
+
+    # --- set-up helpers -----------------------------------------------------------------------
+    def _max_steer_from_file(self) -> None:
+        import xml.etree.ElementTree as ET
+
+        from dynamics.model import aircraft_xml_path
+
+        root = ET.parse(aircraft_xml_path(self.at)).getroot()
+        best = 0.0
+        for c in root.iter("contact"):
+            t = c.findtext("max_steer")
+            if t:
+                best = max(best, abs(float(t)))
+        self.pilot.s.max_steer_deg = best or 10.0
+
+    def _speeds(self) -> VSpeeds:
+        sc = self.sc
+        m_for = sc.procedure.speeds_for_mass_kg or sc.mass.gross_kg
+        vs = takeoff_speeds(self.at, m_for, self.flaps_deg, self.env.p_pa, self.env.t_k)
+        p = sc.procedure
+        over = {
+            "v1_mps": p.v1_kmh * KMH_MPS if p.v1_kmh else vs.v1_mps,
+            "vr_mps": p.vr_kmh * KMH_MPS if p.vr_kmh else vs.vr_mps,
+            "v2_mps": p.v2_kmh * KMH_MPS if p.v2_kmh else vs.v2_mps,
+        }
+        return VSpeeds(**{**vs.__dict__, **over})
+
+    def _thrust_fraction(self) -> float:
+        sc = self.sc
+        if sc.procedure.style == "energetic":
+            return 1.0
+        if sc.procedure.reduced_thrust is not None:
+            return sc.procedure.reduced_thrust
+        t0 = static_thrust_n(self.at.name, sc.airfield.elevation_m, self.env.isa_dev_c, self.env.qnh_pa)
+        vlof_tas = tas_from_cas_mps(1.08 * self.speeds.vr_mps, self.env.p_pa, self.env.t_k)
+        return reduced_thrust_fraction(sc.mass.gross_kg, t0, vlof_tas, sc.airfield.toda_eff_m, self.env.rolling_mu)
+
+    def _settle(self) -> None:
+        m = self.model
+        n = int(SETTLE_TIME_S / self.dt_s)
+        for _ in range(n):
+            m.command((0.0,) * self.at.engines, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, True, 0.0)
+            m.step()
+        m.mark_datum()
+        self.t0_s = m.state().t_s
+
+    # --- running ------------------------------------------------------------------------------
+    def _event(self, name: str, st: State, once: bool = True) -> None:
+        if once and name in self._seen:
+            return
+        self._seen.add(name)
+        self.events.append(Event(name, st.t_s - self.t0_s, st.x_m, st.cas_mps, st.h_low_m))
+
+    def _record(self, st: State, lever: float, cmd_el: float, cmd_rud: float, cmd_steer: float, brake: float) -> None:
+        s = self.series
+        s["t_s"].append(st.t_s - self.t0_s)
+        s["x_m"].append(st.x_m)
+        s["y_m"].append(st.y_m)
+        s["h_cg_m"].append(st.h_cg_m)
+        s["h_low_m"].append(st.h_low_m)
+        s["tas_mps"].append(st.tas_mps)
+        s["cas_mps"].append(st.cas_mps)
+        s["gs_mps"].append(st.gs_mps)
+        s["climb_mps"].append(st.climb_mps)
+        s["energy_height_m"].append(st.h_cg_m + st.tas_mps**2 / (2.0 * G0_MPS2))
+        s["nx"].append(st.nx)
+        s["nx_pilot_body"].append(st.nx_pilot)
+        s["theta_deg"].append(math.degrees(st.theta_rad))
+        s["phi_deg"].append(math.degrees(st.phi_rad))
+        s["psi_err_deg"].append(math.degrees(st.psi_err_rad))
+        s["alpha_deg"].append(math.degrees(st.alpha_rad))
+        s["thrust_total_n"].append(sum(st.thrust_n))
+        s["lever"].append(lever)
+        s["elevator_cmd"].append(cmd_el)
+        s["rudder_cmd"].append(cmd_rud)
+        s["steer_cmd"].append(cmd_steer)
+        s["brake_cmd"].append(brake)
+        s["wow_main"].append(1.0 if st.wow_main else 0.0)
+        s["gear_pos"].append(st.gear_pos)
+        s["phase"].append(float(PHASE_CODES[self.pilot.phase]))
+
+    def _failure_due(self, st: State) -> bool:
+        f = self.sc.failure
+        if f.engine == 0 or self._failed or self.pilot.phase in (Phase.HOLD,):
+            return False
+        t = st.t_s - self.t0_s
+        if f.at_time_s is not None:
+            return t >= f.at_time_s
+        if f.at_speed_kmh is not None:
+            return st.cas_mps >= f.at_speed_kmh * KMH_MPS
+        if f.at_position_m is not None:
+            return st.x_m >= f.at_position_m
+        if f.at_v1:
+            return st.cas_mps >= self.speeds.v1_mps
+        return False
+
+    def fail_engine_now(self, engine: int) -> None:
+        """Fail an engine (1 = left ... as pilots count) at the present moment."""
+        if self._failed or self.state is None:
+            return
+        self._failed = True
+        idx = engine - 1
+        self.model.set_engine_running(idx, False)
+        self.pilot.fail_engine(idx)
+        self._t_fail_s = self.state.t_s
+        self._event("engine_failure", self.state)
+        r = self.sc.reject
+        if r.enabled and r.trigger == "failure" and (self.state.cas_mps < self.speeds.v1_mps or r.above_v1):
+            self.pilot.order_reject(self.state.t_s + r.recognition_delay_s)
+
+    def _check(self, st: State) -> None:
+        sc = self.sc
+        p = self.pilot
+        t_rel = st.t_s - self.t0_s
+        if not st.ok or abs(st.phi_rad) > math.radians(60) or not (-0.5 < st.theta_rad < 0.8):
+            self._finish("diverged", f"state out of bounds at t={t_rel:.2f} s (phi/theta/NaN)")
+            return
+        if self._failure_due(st):
+            self.fail_engine_now(sc.failure.engine)
+        r = sc.reject
+        if r.enabled and r.trigger == "speed" and r.at_speed_kmh is not None and st.cas_mps >= r.at_speed_kmh * KMH_MPS:
+            p.order_reject(st.t_s)
+        on_ground = st.wow_main or st.wow_nose
+        if p.phase != Phase.HOLD:
+            self._event("brake_release", st)
+        if st.cas_mps >= self.speeds.v1_mps and p.phase != Phase.HOLD:
+            self._event("v1", st)
+        if st.cas_mps >= self.speeds.vr_mps and p.phase != Phase.HOLD:
+            self._event("vr", st)
+        if p.thrust_set:
+            self._event("thrust_set", st)
+        if p.phase == Phase.REJECT:
+            self._event("reject", st)
+        if not p.gear_down:
+            self._event("gear_up", st)
+        if st.wow_tail:
+            self.tail_strike = True
+            self._event("tail_strike", st)
+        if on_ground and not self._airborne_once:
+            self.max_abs_y_ground_m = max(self.max_abs_y_ground_m, abs(st.y_m))
+            if abs(st.y_m) > RUNWAY_HALF_WIDTH_M:
+                self._finish("runway_excursion", f"left the runway side at x={st.x_m:.0f} m")
+                return
+        if not on_ground and p.phase in (Phase.ROTATE, Phase.AIRBORNE) and not self._airborne_once:
+            self._airborne_once = True
+            self._event("liftoff", st)
+        if self._airborne_once:
+            v = st.cas_mps
+            self.min_speed_after_liftoff_mps = min(self.min_speed_after_liftoff_mps or v, v)
+            if st.h_low_m >= SCREEN_HEIGHT_M:
+                self._event("35ft", st)
+            if "35ft" in self._seen:
+                self.min_speed_after_35ft_mps = min(self.min_speed_after_35ft_mps or v, v)
+            if st.wow_main and "35ft" in self._seen:
+                self._finish("diverged", "settled back onto the ground after 35 ft")
+                return
+        # energy point (truth)
+        if self.x_energy_m is None and p.phase != Phase.HOLD:
+            e = st.h_cg_m + st.tas_mps**2 / (2.0 * G0_MPS2)
+            if e >= self.e_req_m:
+                self.x_energy_m = st.x_m
+                self._event("energy_reached", st)
+        # ground outcomes
+        if p.phase == Phase.STOPPED:
+            self._finish(
+                "rejected_stopped" if st.x_m <= self.x_asda_m else "rejected_overrun",
+                f"stopped at x={st.x_m:.0f} m (ASDA end {self.x_asda_m:.0f} m)",
+            )
+            return
+        if p.phase == Phase.REJECT and st.x_m > self.x_asda_m + 300.0:
+            self._finish("rejected_overrun", f"still at {st.gs_mps:.1f} m/s 300 m past the ASDA end")
+            return
+        if on_ground and not self._airborne_once and st.x_m > self.x_end_m and p.phase != Phase.REJECT:
+            self._finish("overrun", f"wheels on the ground at the runway end, {st.cas_mps:.1f} m/s CAS")
+            return
+        # obstacle
+        if st.x_m >= self.x_obs_m and self.obstacle_clearance_m is None:
+            self.obstacle_clearance_m = st.h_low_m - self.h_obs_m
+            self._event("obstacle", st)
+            if self.obstacle_clearance_m < 0.0:
+                self._finish("obstacle_strike", f"{-self.obstacle_clearance_m:.1f} m below the obstacle top")
+                return
+        if self.obstacle_clearance_m is not None and (
+            self.x_energy_m is not None or st.x_m > self.x_obs_m + sc.sim.energy_cap_m
+        ):
+            self._finish("cleared", "obstacle passed" + ("" if self.x_energy_m is not None else "; energy never reached"))
+            return
+        if t_rel > sc.sim.max_time_s:
+            self._finish("timeout", f"no outcome after {sc.sim.max_time_s:.0f} s")
+
+    def _finish(self, outcome: str, reason: str) -> None:
+        if self.done:
+            return
+        self.outcome = outcome
+        self.outcome_reason = reason
+        self.done = True
+
+    def advance(self, control_steps: int = 1_000_000_000) -> bool:
+        """Run up to control_steps control periods; returns True while the run goes on."""
+        m = self.model
+        every = self.sc.sim.control_every
+        rec_every = self.sc.sim.record_every
+        t_wall = time.perf_counter()
+        p = self.pilot
+        for _ in range(control_steps):
+            if self.done:
+                break
+            st = m.state()
+            self.state = st
+            self._check(st)
+            for ob in self.observers:
+                ob.callback(st)
+            if self.done:
+                break
+            cmd = p.update(st)
+            m.command(
+                tuple(cmd.throttle),
+                cmd.elevator,
+                cmd.aileron,
+                cmd.rudder,
+                cmd.steer,
+                cmd.brake,
+                cmd.spoiler,
+                cmd.gear_down,
+                cmd.pitch_trim,
+            )
+            if self._k % max(1, rec_every // every) == 0:
+                self._record(st, cmd.throttle[0] if cmd.throttle else 0.0, cmd.elevator, cmd.rudder, cmd.steer, cmd.brake)
+            self._k += 1
+            for _ in range(every):
+                if not m.step():
+                    self._finish("diverged", "JSBSim stopped")
+                    break
+                self.steps += 1
+        self.wall_time_s += time.perf_counter() - t_wall
+        return not self.done
+
+    def run(self) -> TakeoffResult:
+        """Run to the end and return the result."""
+        while self.advance():
+            pass
+        return self.result()
+
+    # --- results ------------------------------------------------------------------------------
+    def _ev(self, name: str) -> Event | None:
+        for e in self.events:
+            if e.name == name:
+                return e
+        return None
+
+    def summary(self) -> dict[str, Any]:
+        """The JSON summary of the run (SI; calibrated airspeeds)."""
+        sc = self.sc
+        r = lambda v, n=3: None if v is None else round(float(v), n)  # noqa: E731
+        ev = self._ev
+        lo = ev("liftoff")
+        e = self.env
+        return {
+            "scenario": sc.name,
+            "scenario_hash": sc.content_hash(),
+            "aircraft": sc.aircraft,
+            "outcome": self.outcome,
+            "outcome_reason": self.outcome_reason,
+            "mass_kg": r(sc.mass.gross_kg, 1),
+            "cg_mac": r(self.model_cg, 4),
+            "over_mtow": sc.mass.gross_kg > self.at.mtow_kg,
+            "flaps_deg": self.flaps_deg,
+            "thrust_fraction": r(self.thrust_fraction, 4),
+            "vsr_mps": r(self.speeds.vsr_mps),
+            "v1_mps": r(self.speeds.v1_mps),
+            "vr_mps": r(self.speeds.vr_mps),
+            "v2_mps": r(self.speeds.v2_mps),
+            "vmcg_mps": r(self.speeds.vmcg_mps),
+            "x_v1_m": r(ev("v1").x_m if ev("v1") else None),
+            "x_vr_m": r(ev("vr").x_m if ev("vr") else None),
+            "x_liftoff_m": r(lo.x_m if lo else None),
+            "v_liftoff_mps": r(lo.cas_mps if lo else None),
+            "x_35ft_m": r(ev("35ft").x_m if ev("35ft") else None),
+            "x_obstacle_m": r(self.x_obs_m),
+            "obstacle_clearance_m": r(self.obstacle_clearance_m),
+            "e_req_m": r(self.e_req_m),
+            "x_energy_m": r(self.x_energy_m),
+            "min_speed_after_liftoff_mps": r(self.min_speed_after_liftoff_mps),
+            "min_speed_after_35ft_mps": r(self.min_speed_after_35ft_mps),
+            "max_lateral_deviation_ground_m": r(self.max_abs_y_ground_m),
+            "tail_strike": self.tail_strike,
+            "headwind_mps": r(e.headwind_mps),
+            "crosswind_mps": r(e.crosswind_mps),
+            "isa_dev_c": r(e.isa_dev_c),
+            "events": [x.as_dict() for x in self.events],
+            "sim_time_s": r(self.state.t_s - self.t0_s if self.state else 0.0, 4),
+            "wall_time_s": round(self.wall_time_s, 4),
+            "steps": self.steps,
+        }
+
+    @property
+    def model_cg(self) -> float:
+        """The CG the model flies, fraction of MAC."""
+        return self.model.cg_mac()
+
+    def result(self) -> TakeoffResult:
+        """Summary and time series as arrays."""
+        return TakeoffResult(
+            summary=self.summary(),
+            series={k: np.asarray(v, dtype=float) for k, v in self.series.items()},
+        )
+
+
+@dataclass
+class TakeoffResult:
+    """What a finished run gives: the summary dict and the recorded series (arrays, SI)."""
+
+    summary: dict[str, Any]
+    series: dict[str, np.ndarray] = field(default_factory=dict)
+
+
+def run_takeoff(sc: Scenario) -> TakeoffResult:
+    """Run one takeoff headless from a scenario."""
+    return TakeoffSim(sc).run()
