@@ -9,7 +9,13 @@ import traceback
 from pathlib import Path
 from typing import Any
 
-from dynamics.scenario import Scenario, ScenarioError, apply_overrides, load_scenario_dict, scenario_from_dict
+from dynamics.scenario import (
+    Scenario,
+    ScenarioError,
+    apply_overrides,
+    load_scenario_dict,
+    scenario_from_dict,
+)
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENARIOS_DIR = ROOT / "scenarios"
@@ -25,7 +31,9 @@ def resolve_scenario_path(ref: str) -> Path:
     for cand in (SCENARIOS_DIR / ref, SCENARIOS_DIR / f"{ref}.toml"):
         if cand.resolve().is_relative_to(SCENARIOS_DIR.resolve()) and cand.is_file():
             return cand
-    raise ScenarioError([f"scenario {ref!r}: no such file, and no scenario of that name in {SCENARIOS_DIR}"])
+    raise ScenarioError(
+        [f"scenario {ref!r}: no such file, and no scenario of that name in {SCENARIOS_DIR}"]
+    )
 
 
 def build_scenario(ref: str | None, overrides: list[str]) -> Scenario:
@@ -120,7 +128,9 @@ def cmd_list(args: argparse.Namespace) -> int:
     print("aircraft:")
     for n in known_aircraft():
         at = aircraft_type(n)
-        print(f"  {n:10s} {at.title} (MTOW {at.mtow_kg / 1000:.1f} t, takeoff flaps {at.takeoff_flaps_deg:g})")
+        print(
+            f"  {n:10s} {at.title} (MTOW {at.mtow_kg / 1000:.1f} t, takeoff flaps {at.takeoff_flaps_deg:g})"
+        )
     print("scenarios:")
     for p in sorted(SCENARIOS_DIR.glob("*.toml")):
         print(f"  {p.stem}")
@@ -149,8 +159,14 @@ def make_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="python -m app", description="Takeoff test stand")
     sub = ap.add_subparsers(dest="cmd", required=True)
     r = sub.add_parser("run", help="run one takeoff headless")
-    r.add_argument("scenario", nargs="?", help="scenario file or name in scenarios/ (default: embedded defaults)")
-    r.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a scenario value (dotted key)")
+    r.add_argument(
+        "scenario",
+        nargs="?",
+        help="scenario file or name in scenarios/ (default: embedded defaults)",
+    )
+    r.add_argument(
+        "--set", action="append", metavar="KEY=VALUE", help="override a scenario value (dotted key)"
+    )
     r.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     r.add_argument("--out", metavar="FILE", help="write the time series (.csv or .parquet)")
     r.set_defaults(func=cmd_run)

@@ -38,8 +38,12 @@ def pressure_altitude_m(p_pa: float) -> float:
 
 
 def field_pressure_pa(elevation_m: float, qnh_pa: float) -> float:
-    """Static pressure at an airfield of given elevation with a given QNH, Pa."""
-    return isa_pressure_pa(elevation_m - pressure_altitude_m(qnh_pa))
+    """Static pressure at an airfield of given elevation with a given QNH, Pa.
+
+    The field's pressure altitude is its elevation plus the pressure altitude of QNH
+    (a low QNH puts the field higher in the standard atmosphere).
+    """
+    return isa_pressure_pa(elevation_m + pressure_altitude_m(qnh_pa))
 
 
 def density_kgm3(p_pa: float, t_k: float) -> float:

@@ -53,7 +53,10 @@ class AircraftType:
 
     def flap_cmd_norm(self, flaps_deg: float) -> float:
         """The flap command (0..1) of the detent nearest to flaps_deg."""
-        i = min(range(len(self.flap_detents_deg)), key=lambda k: abs(self.flap_detents_deg[k] - flaps_deg))
+        i = min(
+            range(len(self.flap_detents_deg)),
+            key=lambda k: abs(self.flap_detents_deg[k] - flaps_deg),
+        )
         return self.flap_detents_cmd_norm[i]
 
     def cg_x_m(self, cg_mac: float) -> float:
@@ -85,7 +88,9 @@ def _from_toml(name: str, path: Path, source: str) -> AircraftType:
         vmcg_mps=float(sp["vmcg_mps"]),
         vmca_mps=float(sp["vmca_mps"]),
         notes=str(a.get("notes", "")),
-        payload_x_m=(float(st["payload_x_m"][0]), float(st["payload_x_m"][1])) if "payload_x_m" in st else None,
+        payload_x_m=(float(st["payload_x_m"][0]), float(st["payload_x_m"][1]))
+        if "payload_x_m" in st
+        else None,
         tail_x_m=float(st["tail_x_m"]) if "tail_x_m" in st else None,
         extra=d,
     )

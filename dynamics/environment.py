@@ -19,7 +19,9 @@ brakes (dry ~0.4-0.5, wet ~0.2-0.3, as in ESDU 71026-type data); rolling: tyres 
 concrete, a wet surface adding spray drag."""
 
 
-def wind_components_mps(speed_mps: float, from_deg: float, runway_heading_deg: float) -> tuple[float, float]:
+def wind_components_mps(
+    speed_mps: float, from_deg: float, runway_heading_deg: float
+) -> tuple[float, float]:
     """(headwind, crosswind from the right) for a wind blowing from from_deg, m/s."""
     rel = math.radians(from_deg - runway_heading_deg)
     return speed_mps * math.cos(rel), speed_mps * math.sin(rel)

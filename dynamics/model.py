@@ -51,7 +51,7 @@ def read_contacts(xml_path: Path) -> list[Contact]:
     """The ground contacts of an aircraft file, in the order JSBSim numbers them."""
     root = ET.parse(xml_path).getroot()
     gr = root.find("ground_reactions")
-    out = []
+    out: list[Contact] = []
     if gr is None:
         return out
     for c in gr.findall("contact"):
@@ -74,19 +74,23 @@ def _derive_bundled(at: AircraftType) -> Path:
     """Write (once) a copy of a bundled aircraft with payload stations and a tail point added."""
     src = JSBSIM_ROOT / "aircraft" / at.name / f"{at.name}.xml"
     text = src.read_bytes()
-    key = hashlib.sha256(text + repr(("derive-v2", at.payload_x_m, at.tail_x_m, at.tail_strike_pitch_deg)).encode()).hexdigest()[:12]
+    key = hashlib.sha256(
+        text + repr(("derive-v2", at.payload_x_m, at.tail_x_m, at.tail_strike_pitch_deg)).encode()
+    ).hexdigest()[:12]
     out_dir = _CACHE_ROOT / key
     out = out_dir / at.name / f"{at.name}.xml"
     if out.exists():
         return out_dir
-    tree = ET.ElementTree(ET.fromstring(text))
-    root = tree.getroot()
+    root = ET.fromstring(text)
+    tree = ET.ElementTree(root)
     for tag in ("input", "output"):  # sockets and log files of the original are not wanted here
         for el in root.findall(tag):
             root.remove(el)
     mb = root.find("mass_balance")
     if mb is None or at.payload_x_m is None:
-        raise ValueError(f"{at.name}: bundled metadata needs [stand] payload_x_m and a mass_balance")
+        raise ValueError(
+            f"{at.name}: bundled metadata needs [stand] payload_x_m and a mass_balance"
+        )
     cg = mb.find("location")
     z_cg_in = float(cg.findtext("z") or 0.0) if cg is not None else 0.0
     for name, x_m in zip(("payload_fwd", "payload_aft"), at.payload_x_m, strict=True):
@@ -163,7 +167,7 @@ class Props:
         return n
 
 
-@dataclass
+@dataclass(slots=True)
 class State:
     """The aircraft state the pilot, the predictor and the recorder see, SI."""
 
@@ -198,6 +202,8 @@ class State:
     t_k: float
     rho_kgm3: float
     gear_pos: float
+    drag_n: float  # aerodynamic drag (wind axes)
+    lift_n: float  # aerodynamic lift (wind axes)
     ok: bool
 
 
@@ -250,13 +256,18 @@ class FlightModel:
                 "atmosphere/T-R",
                 "atmosphere/rho-slugs_ft3",
                 "gear/gear-pos-norm",
+                "forces/fwx-aero-lbs",
+                "forces/fwz-aero-lbs",
             )
         }
+        self._getters = tuple(node.get_double_value for node in self._in.values())
         self._thrust = [p(f"propulsion/engine[{i}]/thrust-lbs") for i in range(ne)]
         self._n2 = [p(f"propulsion/engine[{i}]/n2") for i in range(ne)]
         self._wow = [p(f"gear/unit[{i}]/WOW") for i in range(len(self.contacts))]
-        self._contact_body: list[tuple[float, float, float]] = []
-        self.i_nose = [i for i, c in enumerate(self.contacts) if c.kind == "BOGEY" and c.brake_group == "NONE"]
+        self._wow_get = tuple(node.get_double_value for node in self._wow)
+        self.i_nose = [
+            i for i, c in enumerate(self.contacts) if c.kind == "BOGEY" and c.brake_group == "NONE"
+        ]
         self.i_main = [i for i, c in enumerate(self.contacts) if c.brake_group in ("LEFT", "RIGHT")]
         self.i_tail = [i for i, c in enumerate(self.contacts) if c.name.upper() == "TAIL"]
         self._out_throttle = [p(f"fcs/throttle-cmd-norm[{i}]") for i in range(ne)]
@@ -278,6 +289,7 @@ class FlightModel:
             )
         }
         self.heading_rad = 0.0
+        self._cos_hdg, self._sin_hdg = 1.0, 0.0
         self.h_cg_rest_m = 0.0
         self.x0_m = 0.0
         self.y0_m = 0.0
@@ -304,7 +316,9 @@ class FlightModel:
         x0_m = fdm["inertia/cg-x-in"] * IN_M
         wp = gross_kg - w0_kg
         if wp < 0.0:
-            raise ValueError(f"mass.gross_kg {gross_kg:.0f} below empty + minimum fuel {w0_kg:.0f} kg")
+            raise ValueError(
+                f"mass.gross_kg {gross_kg:.0f} below empty + minimum fuel {w0_kg:.0f} kg"
+            )
         xf = fdm["inertia/pointmass-location-X-inches[0]"] * IN_M
         xa = fdm["inertia/pointmass-location-X-inches[1]"] * IN_M
         x_target = at.cg_x_m(cg_mac)
@@ -347,8 +361,12 @@ class FlightModel:
             fdm["atmosphere/turb-type"] = 0
             return
         fdm["atmosphere/turb-type"] = 3  # ttMilspec
-        fdm["atmosphere/turbulence/milspec/windspeed_at_20ft_fps"] = max(wind_at_20ft_mps, 2.0) / FT_M
-        fdm["atmosphere/turbulence/milspec/severity"] = {"light": 3, "moderate": 4, "severe": 6}[level]
+        fdm["atmosphere/turbulence/milspec/windspeed_at_20ft_fps"] = (
+            max(wind_at_20ft_mps, 2.0) / FT_M
+        )
+        fdm["atmosphere/turbulence/milspec/severity"] = {"light": 3, "moderate": 4, "severe": 6}[
+            level
+        ]
 
     def set_surface(self, rolling_mu: float, braking_mu: float) -> None:
         """Rolling and maximum braking friction coefficients of the wheels on this surface."""
@@ -371,6 +389,7 @@ class FlightModel:
         """Initial conditions: at rest on the runway threshold in a steady wind, engines at idle."""
         fdm = self.fdm
         self.heading_rad = math.radians(heading_deg)
+        self._cos_hdg, self._sin_hdg = math.cos(self.heading_rad), math.sin(self.heading_rad)
         contacts_z = [c.z_m for c in self.contacts if c.kind == "BOGEY"]
         cg_z = fdm["inertia/cg-z-in"] * IN_M
         h0 = cg_z - min(contacts_z) if contacts_z else 3.0
@@ -389,8 +408,10 @@ class FlightModel:
         fdm["ic/r-rad_sec"] = 0.0
         speed = math.hypot(wind_north_mps, wind_east_mps)
         fdm["ic/vw-mag-fps"] = speed / FT_M
-        # JSBSim's IC wind direction is where the wind blows FROM
-        fdm["ic/vw-dir-deg"] = math.degrees(math.atan2(-wind_east_mps, -wind_north_mps)) % 360.0 if speed else 0.0
+        # JSBSim's IC wind direction is the direction the air moves towards (measured)
+        fdm["ic/vw-dir-deg"] = (
+            math.degrees(math.atan2(wind_east_mps, wind_north_mps)) % 360.0 if speed else 0.0
+        )
         fdm["fcs/flap-cmd-norm"] = flaps_cmd_norm
         fdm["gear/gear-cmd-norm"] = 1.0
         fdm["gear/gear-pos-norm"] = 1.0
@@ -430,8 +451,6 @@ class FlightModel:
         """Cut (flame out) or relight one engine (0-based JSBSim index)."""
         self.fdm["propulsion/active_engine"] = engine_index
         self.fdm["propulsion/cutoff_cmd"] = 0 if running else 1
-        if not running:
-            self.fdm[f"propulsion/engine[{engine_index}]/set-running"] = 0
 
     def command(
         self,
@@ -463,61 +482,96 @@ class FlightModel:
 
     def state(self) -> State:
         """Read the present state (SI)."""
-        n = self._in
-        g = lambda k: n[k].get_double_value()  # noqa: E731
-        x_raw, y_raw = self._xy_raw()
-        c, s = math.cos(self.heading_rad), math.sin(self.heading_rad)
-        vn, ve = g("velocities/v-north-fps") * FT_M, g("velocities/v-east-fps") * FT_M
-        w_lbs = g("inertia/weight-lbs")
-        # specific force at the CG: all forces except gravity, body axes
-        fx = g("forces/fbx-total-lbs") - g("forces/fbx-weight-lbs")
-        fy = g("forces/fby-total-lbs") - g("forces/fby-weight-lbs")
-        fz = g("forces/fbz-total-lbs") - g("forces/fbz-weight-lbs")
-        u, v, w = g("velocities/u-aero-fps"), g("velocities/v-aero-fps"), g("velocities/w-aero-fps")
+        (
+            t_s,
+            north_ft,
+            east_ft,
+            h_agl_ft,
+            vt_fps,
+            vc_kts,
+            vn_fps,
+            ve_fps,
+            vd_fps,
+            th,
+            ph,
+            psi,
+            p_rps,
+            q_rps,
+            r_rps,
+            alpha,
+            beta,
+            fxt,
+            fyt,
+            fzt,
+            fxw,
+            fyw,
+            fzw,
+            u,
+            v,
+            w,
+            nx_pilot,
+            nz,
+            w_lbs,
+            p_psf,
+            t_r,
+            rho_sl,
+            gear_pos,
+            drag_lbs,
+            lift_lbs,
+        ) = [g() for g in self._getters]
+        c, s = self._cos_hdg, self._sin_hdg
+        north, east = north_ft * FT_M, east_ft * FT_M
+        x_raw, y_raw = north * c + east * s, -north * s + east * c
+        vn, ve = vn_fps * FT_M, ve_fps * FT_M
+        # specific force at the CG: all forces except gravity, body axes, along the air velocity
+        fx, fy, fz = fxt - fxw, fyt - fyw, fzt - fzw
         vt = math.sqrt(u * u + v * v + w * w)
         nx = (fx * u + fy * v + fz * w) / (vt * w_lbs) if vt > 0.5 else fx / w_lbs
-        psi = g("attitude/psi-rad")
         psi_err = (psi - self.heading_rad + math.pi) % (2 * math.pi) - math.pi
-        th, ph = g("attitude/theta-rad"), g("attitude/phi-rad")
         sth, cth, sph, cph = math.sin(th), math.cos(th), math.sin(ph), math.cos(ph)
-        h_agl_cg = g("position/h-agl-ft") * FT_M
+        h_agl_cg = h_agl_ft * FT_M
         # height of each contact point: CG height minus the down component of its offset
-        low = min(h_agl_cg - (-sth * xb + sph * cth * yb + cph * cth * zb) for xb, yb, zb in self._contact_body)
-        wow = [bool(x.get_double_value()) for x in self._wow]
+        low = min(
+            h_agl_cg - (-sth * xb + sph * cth * yb + cph * cth * zb)
+            for xb, yb, zb in self._contact_body
+        )
+        wow = [x() > 0.5 for x in self._wow_get]
         h_cg = h_agl_cg
-        tas = g("velocities/vt-fps") * FT_M
+        tas = vt_fps * FT_M
         ok = math.isfinite(h_cg) and math.isfinite(tas) and math.isfinite(x_raw)
         return State(
-            t_s=g("simulation/sim-time-sec"),
+            t_s=t_s,
             x_m=x_raw - self.x0_m,
             y_m=y_raw - self.y0_m,
             h_cg_m=h_cg - self.h_cg_rest_m,
             h_low_m=max(0.0, low),
             tas_mps=tas,
-            cas_mps=g("velocities/vc-kts") * KT_MPS,
+            cas_mps=vc_kts * KT_MPS,
             gs_mps=vn * c + ve * s,
             vy_mps=-vn * s + ve * c,
-            climb_mps=-g("velocities/v-down-fps") * FT_M,
-            theta_rad=g("attitude/theta-rad"),
-            phi_rad=g("attitude/phi-rad"),
+            climb_mps=-vd_fps * FT_M,
+            theta_rad=th,
+            phi_rad=ph,
             psi_err_rad=psi_err,
-            q_rps=g("velocities/q-rad_sec"),
-            p_rps=g("velocities/p-rad_sec"),
-            r_rps=g("velocities/r-rad_sec"),
-            alpha_rad=g("aero/alpha-rad"),
-            beta_rad=g("aero/beta-rad"),
+            q_rps=q_rps,
+            p_rps=p_rps,
+            r_rps=r_rps,
+            alpha_rad=alpha,
+            beta_rad=beta,
             nx=nx,
-            nx_pilot=g("accelerations/n-pilot-x-norm"),
-            nz=g("accelerations/Nz"),
+            nx_pilot=nx_pilot,
+            nz=nz,
             wow_main=any(wow[i] for i in self.i_main),
             wow_nose=any(wow[i] for i in self.i_nose),
             wow_tail=any(wow[i] for i in self.i_tail),
             thrust_n=tuple(t.get_double_value() * LBF_N for t in self._thrust),
             n2_pct=tuple(t.get_double_value() for t in self._n2),
             mass_kg=w_lbs * LB_KG,
-            p_pa=g("atmosphere/P-psf") * PSF_PA,
-            t_k=g("atmosphere/T-R") / 1.8,
-            rho_kgm3=g("atmosphere/rho-slugs_ft3") * SLUGFT3_KGM3,
-            gear_pos=g("gear/gear-pos-norm"),
+            p_pa=p_psf * PSF_PA,
+            t_k=t_r / 1.8,
+            rho_kgm3=rho_sl * SLUGFT3_KGM3,
+            gear_pos=gear_pos,
+            drag_n=drag_lbs * LBF_N,
+            lift_n=lift_lbs * LBF_N,
             ok=ok,
         )

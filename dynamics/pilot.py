@@ -14,13 +14,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from enum import Enum
+from enum import StrEnum
 
 from dynamics.model import State
 from dynamics.units import KT_MPS
 
 
-class Phase(str, Enum):
+class Phase(StrEnum):
     """Flight phase of the automation."""
 
     HOLD = "hold"
@@ -66,6 +66,12 @@ class PilotSettings:
     max_steer_deg: float
 
 
+PEDAL_STEER_DEG = 7.0
+"""Nosewheel angle at full rudder pedal, deg (pedal steering of transport aircraft)."""
+TILLER_MPS = 15.0
+"""Below this ground speed the pilot steers with the tiller as well, m/s."""
+
+
 def _clip(v: float, lo: float, hi: float) -> float:
     return lo if v < lo else hi if v > hi else v
 
@@ -82,6 +88,7 @@ class Pilot:
     reject_at_s: float | None = None
     lever: float = 0.0
     _yaw_i: float = 0.0
+    _crab: float = 0.0
     _pitch_i: float = 0.0
     _theta_cmd_deg: float = 0.0
     _t_liftoff_s: float | None = None
@@ -115,20 +122,26 @@ class Pilot:
             self._yaw_i = _clip(self._yaw_i + st.beta_rad * 4.0 * self.dt_s * 0.8, -1.0, 1.0)
             u = _clip(err + self._yaw_i, -1.0, 1.0)
             return -u, 0.0
-        look_m = max(60.0, 4.0 * v)
-        psi_cmd = -math.atan2(st.y_m, look_m)
-        e_psi = psi_cmd - st.psi_err_rad
-        r_cmd = _clip(1.5 * e_psi, -0.1, 0.1)
+        # guidance: a track angle back to the centreline over a look-ahead distance;
+        # track (not heading) so that a crosswind crab is allowed
+        look_m = max(60.0, 3.0 * v)
+        chi_cmd = -math.atan2(st.y_m, look_m)
+        chi = math.atan2(st.vy_mps, v) if st.gs_mps > 3.0 else st.psi_err_rad
+        # steady crab (heading minus track) learnt slowly: the heading loop may keep it
+        self._crab = self._crab + (st.psi_err_rad - chi - self._crab) * min(1.0, self.dt_s / 5.0)
+        e_chi = chi_cmd - chi
+        e_psi = chi_cmd + self._crab - st.psi_err_rad
+        r_cmd = _clip(0.8 * e_chi + 0.8 * e_psi, -0.08, 0.08)
         err = r_cmd - st.r_rps
-        q_scale = _clip((v / 40.0) ** 2, 0.05, 4.0)
-        self._yaw_i = _clip(self._yaw_i + 4.0 * e_psi * self.dt_s / max(q_scale, 0.3), -1.0, 1.0)
-        u = _clip(20.0 * err / max(q_scale, 0.3) + self._yaw_i, -1.0, 1.0)
-        # nosewheel: geometric yaw rate, authority faded with speed (pedal steering)
-        steer_deg = math.degrees(math.atan(r_cmd * self.s.wheelbase_m / v)) + math.degrees(
-            math.atan(err * self.s.wheelbase_m / v)
-        )
-        steer = _clip(steer_deg / self.s.max_steer_deg, -1.0, 1.0) * _clip(15.0 / v, 0.0, 1.0)
-        steer = _clip(steer, -7.0 / self.s.max_steer_deg, 7.0 / self.s.max_steer_deg) if v > 15 else steer
+        q_scale = max(_clip((v / 40.0) ** 2, 0.05, 4.0), 0.3)
+        self._yaw_i = _clip(self._yaw_i + 20.0 * err * self.dt_s / q_scale, -1.0, 1.0)
+        u = _clip(30.0 * err / q_scale + self._yaw_i, -1.0, 1.0)
+        # nosewheel: the pedals steer it up to PEDAL_STEER_DEG; below TILLER_MPS the tiller
+        # gives the geometric angle for the commanded yaw rate, up to the gear's limit
+        pedal = u * PEDAL_STEER_DEG
+        tiller = math.degrees(math.atan(r_cmd * self.s.wheelbase_m / v)) + pedal
+        steer_deg = tiller if v < TILLER_MPS else pedal
+        steer = _clip(steer_deg / self.s.max_steer_deg, -1.0, 1.0)
         return -u, steer
 
     def _wings(self, st: State) -> float:
@@ -151,10 +164,15 @@ class Pilot:
         cmd = Commands(throttle=[0.0] * n)
         on_ground = st.wow_main or st.wow_nose
 
-        if self.reject_at_s is not None and t >= self.reject_at_s and self.phase in (
-            Phase.HOLD,
-            Phase.ROLL,
-            Phase.ROTATE,
+        if (
+            self.reject_at_s is not None
+            and t >= self.reject_at_s
+            and self.phase
+            in (
+                Phase.HOLD,
+                Phase.ROLL,
+                Phase.ROTATE,
+            )
         ):
             self.phase = Phase.REJECT
             self._event("reject", t)
@@ -162,7 +180,10 @@ class Pilot:
         if self.phase == Phase.HOLD:
             cmd.brake = 1.0
             if s.static_takeoff:
-                self.lever = min(s.takeoff_throttle, self.lever + self.dt_s * s.takeoff_throttle / s.advance_time_s)
+                self.lever = min(
+                    s.takeoff_throttle,
+                    self.lever + self.dt_s * s.takeoff_throttle / s.advance_time_s,
+                )
                 if self.lever >= s.takeoff_throttle and self._spooled(st):
                     self._release(t)
                     self.thrust_set = True
@@ -172,7 +193,10 @@ class Pilot:
 
         if self.phase in (Phase.ROLL, Phase.ROTATE, Phase.AIRBORNE):
             if self.lever < s.takeoff_throttle:
-                self.lever = min(s.takeoff_throttle, self.lever + self.dt_s * s.takeoff_throttle / s.advance_time_s)
+                self.lever = min(
+                    s.takeoff_throttle,
+                    self.lever + self.dt_s * s.takeoff_throttle / s.advance_time_s,
+                )
             elif not self.thrust_set and self._spooled(st):
                 self.thrust_set = True
                 self._event("thrust_set", t)

@@ -21,22 +21,41 @@ class _Strict(BaseModel):
 class Mass(_Strict):
     """Gross mass and centre of gravity."""
 
-    gross_kg: Annotated[float, Field(ge=40_000.0, le=400_000.0, description="takeoff gross mass, kg")] = 90_000.0
+    gross_kg: Annotated[
+        float, Field(ge=40_000.0, le=400_000.0, description="takeoff gross mass, kg")
+    ] = 90_000.0
     cg_mac: Annotated[
-        float, Field(ge=0.10, le=0.50, description="CG position, fraction of the MAC from its leading edge")
+        float,
+        Field(
+            ge=0.10, le=0.50, description="CG position, fraction of the MAC from its leading edge"
+        ),
     ] = 0.35
 
 
 class Airfield(_Strict):
     """Runway, declared distances and surface."""
 
-    elevation_m: Annotated[float, Field(ge=-400.0, le=4500.0, description="airfield elevation, m")] = 0.0
-    runway_length_m: Annotated[float, Field(ge=1000.0, le=6000.0, description="runway length (TORA), m")] = 3000.0
-    runway_heading_deg: Annotated[float, Field(ge=0.0, lt=360.0, description="true runway heading, deg")] = 0.0
-    toda_m: Annotated[float | None, Field(ge=1000.0, le=8000.0, description="take-off distance available, m")] = None
-    asda_m: Annotated[float | None, Field(ge=1000.0, le=7000.0, description="accelerate-stop distance available, m")] = None
+    elevation_m: Annotated[
+        float, Field(ge=-400.0, le=4500.0, description="airfield elevation, m")
+    ] = 0.0
+    runway_length_m: Annotated[
+        float, Field(ge=1000.0, le=6000.0, description="runway length (TORA), m")
+    ] = 3000.0
+    runway_heading_deg: Annotated[
+        float, Field(ge=0.0, lt=360.0, description="true runway heading, deg")
+    ] = 0.0
+    toda_m: Annotated[
+        float | None, Field(ge=1000.0, le=8000.0, description="take-off distance available, m")
+    ] = None
+    asda_m: Annotated[
+        float | None,
+        Field(ge=1000.0, le=7000.0, description="accelerate-stop distance available, m"),
+    ] = None
     lineup_allowance_m: Annotated[
-        float, Field(ge=0.0, le=200.0, description="distance lost lining up, deducted from TORA/TODA/ASDA, m")
+        float,
+        Field(
+            ge=0.0, le=200.0, description="distance lost lining up, deducted from TORA/TODA/ASDA, m"
+        ),
     ] = 0.0
     surface: Literal["dry", "wet"] = "dry"
 
@@ -48,12 +67,16 @@ class Airfield(_Strict):
     @property
     def toda_eff_m(self) -> float:
         """Take-off distance available after line-up, m."""
-        return (self.toda_m if self.toda_m is not None else self.runway_length_m) - self.lineup_allowance_m
+        return (
+            self.toda_m if self.toda_m is not None else self.runway_length_m
+        ) - self.lineup_allowance_m
 
     @property
     def asda_eff_m(self) -> float:
         """Accelerate-stop distance available after line-up, m."""
-        return (self.asda_m if self.asda_m is not None else self.runway_length_m) - self.lineup_allowance_m
+        return (
+            self.asda_m if self.asda_m is not None else self.runway_length_m
+        ) - self.lineup_allowance_m
 
     @model_validator(mode="after")
     def _declared(self) -> Airfield:
@@ -67,15 +90,28 @@ class Airfield(_Strict):
 class Weather(_Strict):
     """Ambient conditions and wind."""
 
-    isa_dev_c: Annotated[float, Field(ge=-60.0, le=40.0, description="deviation from ISA temperature, degC")] = 0.0
+    isa_dev_c: Annotated[
+        float, Field(ge=-60.0, le=40.0, description="deviation from ISA temperature, degC")
+    ] = 0.0
     oat_c: Annotated[
-        float | None, Field(ge=-60.0, le=55.0, description="outside air temperature at the field, degC (overrides isa_dev_c)")
+        float | None,
+        Field(
+            ge=-60.0,
+            le=55.0,
+            description="outside air temperature at the field, degC (overrides isa_dev_c)",
+        ),
     ] = None
     qnh_hpa: Annotated[float, Field(ge=940.0, le=1070.0, description="QNH, hPa")] = 1013.25
-    wind_speed_mps: Annotated[float, Field(ge=0.0, le=30.0, description="mean wind speed at 10 m, m/s")] = 0.0
-    wind_from_deg: Annotated[float, Field(ge=0.0, le=360.0, description="direction the wind blows from, deg true")] = 0.0
+    wind_speed_mps: Annotated[
+        float, Field(ge=0.0, le=30.0, description="mean wind speed at 10 m, m/s")
+    ] = 0.0
+    wind_from_deg: Annotated[
+        float, Field(ge=0.0, le=360.0, description="direction the wind blows from, deg true")
+    ] = 0.0
     turbulence: Literal["none", "light", "moderate", "severe"] = "none"
-    turbulence_seed: Annotated[int, Field(ge=0, le=2**31 - 1, description="seed of the turbulence generator")] = 1
+    turbulence_seed: Annotated[
+        int, Field(ge=0, le=2**31 - 1, description="seed of the turbulence generator")
+    ] = 1
 
 
 class Obstacle(_Strict):
@@ -83,7 +119,8 @@ class Obstacle(_Strict):
 
     height_m: Annotated[float, Field(ge=0.0, le=300.0, description="obstacle height, m")] = 100.0
     distance_m: Annotated[
-        float, Field(ge=0.0, le=10_000.0, description="distance from the runway end to the obstacle, m")
+        float,
+        Field(ge=0.0, le=10_000.0, description="distance from the runway end to the obstacle, m"),
     ] = 1000.0
 
 
@@ -91,36 +128,68 @@ class Procedure(_Strict):
     """How the crew flies the takeoff (flight-manual style)."""
 
     style: Literal["comfortable", "energetic"] = "comfortable"
-    flaps_deg: Annotated[float | None, Field(ge=0.0, le=45.0, description="takeoff flaps, deg (None: type default)")] = None
+    flaps_deg: Annotated[
+        float | None, Field(ge=0.0, le=45.0, description="takeoff flaps, deg (None: type default)")
+    ] = None
     reduced_thrust: Annotated[
         float | None,
-        Field(ge=0.6, le=1.0, description="comfortable only: takeoff thrust as a fraction of full rating (None: computed)"),
+        Field(
+            ge=0.6,
+            le=1.0,
+            description="comfortable only: takeoff thrust as a fraction of full rating (None: computed)",
+        ),
     ] = None
-    v1_kmh: Annotated[float | None, Field(ge=100.0, le=400.0, description="V1 override, km/h CAS")] = None
-    vr_kmh: Annotated[float | None, Field(ge=100.0, le=400.0, description="VR override, km/h CAS")] = None
-    v2_kmh: Annotated[float | None, Field(ge=100.0, le=400.0, description="V2 override, km/h CAS")] = None
+    v1_kmh: Annotated[
+        float | None, Field(ge=100.0, le=400.0, description="V1 override, km/h CAS")
+    ] = None
+    vr_kmh: Annotated[
+        float | None, Field(ge=100.0, le=400.0, description="VR override, km/h CAS")
+    ] = None
+    v2_kmh: Annotated[
+        float | None, Field(ge=100.0, le=400.0, description="V2 override, km/h CAS")
+    ] = None
     speeds_for_mass_kg: Annotated[
-        float | None, Field(ge=40_000.0, le=400_000.0, description="compute the V-speeds for this mass (wrong takeoff data)")
+        float | None,
+        Field(
+            ge=40_000.0,
+            le=400_000.0,
+            description="compute the V-speeds for this mass (wrong takeoff data)",
+        ),
     ] = None
-    rotation_rate_dps: Annotated[float, Field(ge=1.0, le=5.0, description="rotation pitch rate, deg/s")] = 3.0
+    rotation_rate_dps: Annotated[
+        float, Field(ge=1.0, le=5.0, description="rotation pitch rate, deg/s")
+    ] = 3.0
     climb_speed_increment_kt: Annotated[
         float, Field(ge=0.0, le=40.0, description="all-engine initial climb speed above V2, kt")
     ] = 10.0
-    gear_up_delay_s: Annotated[float, Field(ge=0.0, le=20.0, description="delay after positive rate to gear up, s")] = 2.0
+    gear_up_delay_s: Annotated[
+        float, Field(ge=0.0, le=20.0, description="delay after positive rate to gear up, s")
+    ] = 2.0
 
 
 class Failure(_Strict):
     """Engine failure: engines numbered as pilots count (1 = left, 2 = right); 0 = none."""
 
-    engine: Annotated[int, Field(ge=0, le=4, description="failed engine (0 = none, 1 = left, 2 = right)")] = 0
-    at_time_s: Annotated[float | None, Field(ge=0.0, le=600.0, description="failure time from brake release, s")] = None
-    at_speed_kmh: Annotated[float | None, Field(ge=0.0, le=400.0, description="failure at this calibrated airspeed, km/h")] = None
-    at_position_m: Annotated[float | None, Field(ge=0.0, le=6000.0, description="failure at this runway coordinate, m")] = None
+    engine: Annotated[
+        int, Field(ge=0, le=4, description="failed engine (0 = none, 1 = left, 2 = right)")
+    ] = 0
+    at_time_s: Annotated[
+        float | None, Field(ge=0.0, le=600.0, description="failure time from brake release, s")
+    ] = None
+    at_speed_kmh: Annotated[
+        float | None,
+        Field(ge=0.0, le=400.0, description="failure at this calibrated airspeed, km/h"),
+    ] = None
+    at_position_m: Annotated[
+        float | None, Field(ge=0.0, le=6000.0, description="failure at this runway coordinate, m")
+    ] = None
     at_v1: bool = False
 
     @model_validator(mode="after")
     def _one_trigger(self) -> Failure:
-        n = sum(x is not None for x in (self.at_time_s, self.at_speed_kmh, self.at_position_m)) + int(self.at_v1)
+        n = sum(
+            x is not None for x in (self.at_time_s, self.at_speed_kmh, self.at_position_m)
+        ) + int(self.at_v1)
         if self.engine != 0 and n != 1:
             raise ValueError(
                 "a failed engine needs exactly one trigger: at_time_s, at_speed_kmh, at_position_m or at_v1"
@@ -133,8 +202,12 @@ class Reject(_Strict):
 
     enabled: bool = False
     trigger: Literal["failure", "speed"] = "failure"
-    at_speed_kmh: Annotated[float | None, Field(ge=0.0, le=400.0, description="reject at this CAS, km/h")] = None
-    recognition_delay_s: Annotated[float, Field(ge=0.0, le=5.0, description="failure recognition delay, s")] = 1.0
+    at_speed_kmh: Annotated[
+        float | None, Field(ge=0.0, le=400.0, description="reject at this CAS, km/h")
+    ] = None
+    recognition_delay_s: Annotated[
+        float, Field(ge=0.0, le=5.0, description="failure recognition delay, s")
+    ] = 1.0
     above_v1: bool = Field(default=False, description="reject even when the trigger comes after V1")
 
     @model_validator(mode="after")
@@ -147,14 +220,29 @@ class Reject(_Strict):
 class Sim(_Strict):
     """Simulation settings."""
 
-    dt_s: Annotated[float, Field(ge=1.0 / 480.0, le=1.0 / 50.0, description="flight-model time step, s")] = 1.0 / 120.0
-    control_every: Annotated[int, Field(ge=1, le=12, description="pilot automation runs every N model steps")] = 4
-    record_every: Annotated[int, Field(ge=1, le=120, description="time series sample every N model steps")] = 4
-    max_time_s: Annotated[float, Field(ge=10.0, le=600.0, description="simulated time cap, s")] = 180.0
+    dt_s: Annotated[
+        float, Field(ge=1.0 / 480.0, le=1.0 / 50.0, description="flight-model time step, s")
+    ] = 1.0 / 120.0
+    control_every: Annotated[
+        int, Field(ge=1, le=12, description="pilot automation runs every N model steps")
+    ] = 4
+    record_every: Annotated[
+        int, Field(ge=1, le=120, description="time series sample every N model steps")
+    ] = 4
+    max_time_s: Annotated[float, Field(ge=10.0, le=600.0, description="simulated time cap, s")] = (
+        180.0
+    )
     energy_cap_m: Annotated[
-        float, Field(ge=0.0, le=20_000.0, description="how far past the obstacle to fly looking for the energy point, m")
+        float,
+        Field(
+            ge=0.0,
+            le=20_000.0,
+            description="how far past the obstacle to fly looking for the energy point, m",
+        ),
     ] = 3000.0
-    seed: Annotated[int, Field(ge=0, le=2**31 - 1, description="seed of the run's random draws")] = 0
+    seed: Annotated[
+        int, Field(ge=0, le=2**31 - 1, description="seed of the run's random draws")
+    ] = 0
 
 
 class Scenario(_Strict):
@@ -162,7 +250,9 @@ class Scenario(_Strict):
 
     name: Annotated[str, Field(min_length=1, max_length=80)] = "default"
     description: str = ""
-    aircraft: Annotated[str, Field(min_length=1, max_length=40, description="aircraft type name")] = "tu204"
+    aircraft: Annotated[
+        str, Field(min_length=1, max_length=40, description="aircraft type name")
+    ] = "tu204"
     mass: Mass = Field(default_factory=Mass)
     airfield: Airfield = Field(default_factory=Airfield)
     weather: Weather = Field(default_factory=Weather)
@@ -188,24 +278,43 @@ class Scenario(_Strict):
         return v
 
     @model_validator(mode="after")
-    def _mass_in_type_range(self) -> Scenario:
-        from dynamics.catalog import aircraft_type
-
-        at = aircraft_type(self.aircraft)
-        m = self.mass.gross_kg
-        if not at.min_takeoff_mass_kg <= m <= at.max_accepted_mass_kg:
-            raise ValueError(
-                f"mass.gross_kg: {m:.0f} kg outside the {self.aircraft} range; "
-                f"allowed: {at.min_takeoff_mass_kg:.0f} to {at.max_accepted_mass_kg:.0f} kg"
-            )
-        if self.failure.engine > at.engines:
-            raise ValueError(f"failure.engine: {self.failure.engine}; allowed: 0 to {at.engines}")
+    def _type_limits(self) -> Scenario:
+        problems = type_problems(self.model_dump())
+        if problems:
+            raise ValueError("\n".join(problems))
         return self
 
     def content_hash(self) -> str:
         """SHA-256 of the canonical JSON of the scenario (16 hex digits)."""
         blob = json.dumps(self.model_dump(mode="json"), sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+
+def type_problems(data: dict[str, Any]) -> list[str]:
+    """Checks that depend on the aircraft type (mass range, engine count) on a raw scenario dict."""
+    from dynamics.catalog import aircraft_type, known_aircraft
+
+    name = data.get("aircraft", "tu204")
+    name = str(name) if isinstance(name, int) and not isinstance(name, bool) else name
+    if not isinstance(name, str) or name not in known_aircraft():
+        return []
+    at = aircraft_type(name)
+    out: list[str] = []
+    mass = data.get("mass", {})
+    m = mass.get("gross_kg", Mass().gross_kg) if isinstance(mass, dict) else None
+    if isinstance(m, int | float) and not isinstance(m, bool):
+        if not at.min_takeoff_mass_kg <= m <= at.max_accepted_mass_kg:
+            out.append(
+                f"mass.gross_kg: outside the {name} range; given {m!r} "
+                f"(allowed: {at.min_takeoff_mass_kg:.0f} to {at.max_accepted_mass_kg:.0f} kg)"
+            )
+    fail = data.get("failure", {})
+    e = fail.get("engine", 0) if isinstance(fail, dict) else None
+    if isinstance(e, int) and not isinstance(e, bool) and e > at.engines:
+        out.append(
+            f"failure.engine: the {name} has {at.engines} engines; given {e!r} (allowed: 0 to {at.engines})"
+        )
+    return out
 
 
 class ScenarioError(Exception):
@@ -220,7 +329,9 @@ def _fmt_loc(loc: tuple[Any, ...]) -> str:
     return ".".join(str(p) for p in loc) if loc else "(scenario)"
 
 
-def field_range(loc: tuple[Any, ...], root: type[BaseModel] | None = None) -> tuple[Any, Any] | None:
+def field_range(
+    loc: tuple[Any, ...], root: type[BaseModel] | None = None
+) -> tuple[Any, Any] | None:
     """The (low, high) bounds declared on a scenario field, or None."""
     cls: Any = root or Scenario
     info = None
@@ -234,8 +345,14 @@ def field_range(loc: tuple[Any, ...], root: type[BaseModel] | None = None) -> tu
         return None
     lo = hi = None
     for m in info.metadata:
-        lo = getattr(m, "ge", getattr(m, "gt", lo))
-        hi = getattr(m, "le", getattr(m, "lt", hi))
+        if hasattr(m, "ge"):
+            lo = m.ge
+        elif hasattr(m, "gt"):
+            lo = f">{m.gt}"
+        if hasattr(m, "le"):
+            hi = m.le
+        elif hasattr(m, "lt"):
+            hi = f"<{m.lt}"
     return (lo, hi) if lo is not None or hi is not None else None
 
 
@@ -251,7 +368,7 @@ def _allowed_keys(loc: tuple[Any, ...]) -> list[str]:
 
 def format_validation_error(err: ValidationError) -> list[str]:
     """One human message per problem: the field, the value given, what is allowed."""
-    out = []
+    out: list[str] = []
     for e in err.errors():
         loc = _fmt_loc(tuple(e["loc"]))
         given = e.get("input")
@@ -261,14 +378,15 @@ def format_validation_error(err: ValidationError) -> list[str]:
             msg = "unknown key"
             keys = _allowed_keys(tuple(e["loc"]))
             allowed = f" (allowed keys here: {', '.join(keys)})" if keys else ""
+        elif not e["loc"] and e["type"] == "value_error":
+            # a scenario-level check: its message already names field, value and range
+            out.extend(m for m in msg.split("\n") if m)
+            continue
         else:
             rng = field_range(tuple(e["loc"]))
             if rng is not None:
                 allowed = f" (allowed: {rng[0]} to {rng[1]})"
-        if isinstance(given, dict):
-            given_s = "{...}"
-        else:
-            given_s = repr(given)
+        given_s = "{...}" if isinstance(given, dict) else repr(given)
         out.append(f"{loc}: {msg}; given {given_s}{allowed}")
     return out
 
@@ -313,12 +431,24 @@ def apply_overrides(data: dict[str, Any], overrides: list[str]) -> dict[str, Any
     return data
 
 
+def derive(sc: Scenario, changes: dict[str, Any]) -> Scenario:
+    """A validated copy of a scenario with dotted-key changes, e.g. {"failure.engine": 1}."""
+    data = sc.model_dump(mode="python")
+    for k, v in changes.items():
+        _set_dotted(data, k, v)
+    return scenario_from_dict(data)
+
+
 def scenario_from_dict(data: dict[str, Any]) -> Scenario:
     """Validate a raw dict into a Scenario, raising ScenarioError with one message per problem."""
     try:
         return Scenario.model_validate(data)
     except ValidationError as err:
-        raise ScenarioError(format_validation_error(err)) from None
+        problems = format_validation_error(err)
+        # the type checks run only on a valid model: add theirs so all problems show at once
+        named = {q.split(":", 1)[0] for q in problems}
+        problems.extend(q for q in type_problems(data) if q.split(":", 1)[0] not in named)
+        raise ScenarioError(problems) from None
 
 
 def load_scenario_dict(path: Path) -> dict[str, Any]:

@@ -59,7 +59,10 @@ SERIES_COLUMNS = (
     "phi_deg",
     "psi_err_deg",
     "alpha_deg",
+    "nz",
     "thrust_total_n",
+    "drag_n",
+    "lift_n",
     "lever",
     "elevator_cmd",
     "rudder_cmd",
@@ -110,7 +113,9 @@ class TakeoffSim:
         self.env = Environment.from_scenario(sc)
         self.dt_s = sc.sim.dt_s
         self.model = FlightModel(at, self.dt_s)
-        self.flaps_deg = sc.procedure.flaps_deg if sc.procedure.flaps_deg is not None else at.takeoff_flaps_deg
+        self.flaps_deg = (
+            sc.procedure.flaps_deg if sc.procedure.flaps_deg is not None else at.takeoff_flaps_deg
+        )
         self.model.set_mass_cg(sc.mass.gross_kg, sc.mass.cg_mac)
         e = self.env
         # ambient first (the IC is computed in it), again after run_ic, which resets the wind
@@ -123,14 +128,20 @@ class TakeoffSim:
             e.wind_east_mps,
         )
         self.model.set_ambient(e.isa_dev_c, e.qnh_pa, e.wind_north_mps, e.wind_east_mps)
-        self.model.set_turbulence(sc.weather.turbulence, sc.weather.wind_speed_mps, sc.weather.turbulence_seed)
+        self.model.set_turbulence(
+            sc.weather.turbulence, sc.weather.wind_speed_mps, sc.weather.turbulence_seed
+        )
         self.model.set_surface(e.rolling_mu, e.braking_mu)
         self.speeds = self._speeds()
         self.thrust_fraction = self._thrust_fraction()
         contacts = self.model.contacts
         noses = [c for c in contacts if c.kind == "BOGEY" and c.brake_group == "NONE"]
         mains = [c for c in contacts if c.brake_group in ("LEFT", "RIGHT")]
-        wheelbase = abs(np.mean([c.x_m for c in mains]) - np.mean([c.x_m for c in noses])) if noses and mains else 15.0
+        wheelbase = (
+            abs(np.mean([c.x_m for c in mains]) - np.mean([c.x_m for c in noses]))
+            if noses and mains
+            else 15.0
+        )
         style = sc.procedure.style
         self.pilot = Pilot(
             PilotSettings(
@@ -144,7 +155,9 @@ class TakeoffSim:
                 rotation_rate_dps=sc.procedure.rotation_rate_dps,
                 takeoff_pitch_deg=min(12.5, at.tail_strike_pitch_deg - 2.0),
                 tail_strike_pitch_deg=at.tail_strike_pitch_deg,
-                climb_speed_mps=climb_speed_mps(self.speeds.v2_mps, sc.procedure.climb_speed_increment_kt),
+                climb_speed_mps=climb_speed_mps(
+                    self.speeds.v2_mps, sc.procedure.climb_speed_increment_kt
+                ),
                 gear_up_delay_s=sc.procedure.gear_up_delay_s,
                 wheelbase_m=float(wheelbase),
                 max_steer_deg=10.0,
@@ -172,6 +185,8 @@ class TakeoffSim:
         self._failed = False
         self._t_fail_s: float | None = None
         self._seen: set[str] = set()
+        self._spooldown: int | None = None
+        self._prev: State | None = None
         self._airborne_once = False
         self.obstacle_clearance_m: float | None = None
         self.x_energy_m: float | None = None
@@ -214,9 +229,13 @@ class TakeoffSim:
             return 1.0
         if sc.procedure.reduced_thrust is not None:
             return sc.procedure.reduced_thrust
-        t0 = static_thrust_n(self.at.name, sc.airfield.elevation_m, self.env.isa_dev_c, self.env.qnh_pa)
+        t0 = static_thrust_n(
+            self.at.name, sc.airfield.elevation_m, self.env.isa_dev_c, self.env.qnh_pa
+        )
         vlof_tas = tas_from_cas_mps(1.08 * self.speeds.vr_mps, self.env.p_pa, self.env.t_k)
-        return reduced_thrust_fraction(sc.mass.gross_kg, t0, vlof_tas, sc.airfield.toda_eff_m, self.env.rolling_mu)
+        return reduced_thrust_fraction(
+            sc.mass.gross_kg, t0, vlof_tas, sc.airfield.toda_eff_m, self.env.rolling_mu
+        )
 
     def _settle(self) -> None:
         m = self.model
@@ -225,16 +244,43 @@ class TakeoffSim:
             m.command((0.0,) * self.at.engines, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, True, 0.0)
             m.step()
         m.mark_datum()
-        self.t0_s = m.state().t_s
+        st = m.state()
+        self.t0_s = st.t_s
+        self.idle_n2_pct = st.n2_pct
 
     # --- running ------------------------------------------------------------------------------
-    def _event(self, name: str, st: State, once: bool = True) -> None:
+    def _event(self, name: str, st: State, once: bool = True, frac: float = 1.0) -> None:
+        """Log an event; frac in [0, 1] places it between the previous sample and this one."""
         if once and name in self._seen:
             return
         self._seen.add(name)
-        self.events.append(Event(name, st.t_s - self.t0_s, st.x_m, st.cas_mps, st.h_low_m))
+        pr = self._prev if self._prev is not None else st
+        f = min(1.0, max(0.0, frac))
+        lerp = lambda a, b: a + (b - a) * f  # noqa: E731
+        self.events.append(
+            Event(
+                name,
+                lerp(pr.t_s, st.t_s) - self.t0_s,
+                lerp(pr.x_m, st.x_m),
+                lerp(pr.cas_mps, st.cas_mps),
+                lerp(pr.h_low_m, st.h_low_m),
+            )
+        )
 
-    def _record(self, st: State, lever: float, cmd_el: float, cmd_rud: float, cmd_steer: float, brake: float) -> None:
+    def _crossing(
+        self, name: str, st: State, value: float, prev_value: float, level: float
+    ) -> None:
+        """Log the event where a rising quantity crosses a level (interpolated)."""
+        if name in self._seen or value < level:
+            return
+        d = value - prev_value
+        self._event(
+            name, st, frac=(level - prev_value) / d if d > 0 and prev_value < level else 1.0
+        )
+
+    def _record(
+        self, st: State, lever: float, cmd_el: float, cmd_rud: float, cmd_steer: float, brake: float
+    ) -> None:
         s = self.series
         s["t_s"].append(st.t_s - self.t0_s)
         s["x_m"].append(st.x_m)
@@ -252,7 +298,10 @@ class TakeoffSim:
         s["phi_deg"].append(math.degrees(st.phi_rad))
         s["psi_err_deg"].append(math.degrees(st.psi_err_rad))
         s["alpha_deg"].append(math.degrees(st.alpha_rad))
+        s["nz"].append(st.nz)
         s["thrust_total_n"].append(sum(st.thrust_n))
+        s["drag_n"].append(st.drag_n)
+        s["lift_n"].append(st.lift_n)
         s["lever"].append(lever)
         s["elevator_cmd"].append(cmd_el)
         s["rudder_cmd"].append(cmd_rud)
@@ -283,12 +332,19 @@ class TakeoffSim:
             return
         self._failed = True
         idx = engine - 1
-        self.model.set_engine_running(idx, False)
+        # A turbofan failure: fuel control lost, the spool runs down at the engine's own
+        # deceleration rate (JSBSim turbine dynamics, lever to idle), then flames out and
+        # windmills. JSBSim's cutoff alone would drop the thrust to zero in one step.
         self.pilot.fail_engine(idx)
+        self._spooldown = idx
         self._t_fail_s = self.state.t_s
         self._event("engine_failure", self.state)
         r = self.sc.reject
-        if r.enabled and r.trigger == "failure" and (self.state.cas_mps < self.speeds.v1_mps or r.above_v1):
+        if (
+            r.enabled
+            and r.trigger == "failure"
+            and (self.state.cas_mps < self.speeds.v1_mps or r.above_v1)
+        ):
             self.pilot.order_reject(self.state.t_s + r.recognition_delay_s)
 
     def _check(self, st: State) -> None:
@@ -300,16 +356,26 @@ class TakeoffSim:
             return
         if self._failure_due(st):
             self.fail_engine_now(sc.failure.engine)
+        if self._spooldown is not None and self._t_fail_s is not None:
+            i = self._spooldown
+            if st.n2_pct[i] <= self.idle_n2_pct[i] + 1.0 or st.t_s - self._t_fail_s > 6.0:
+                self.model.set_engine_running(i, False)
+                self._spooldown = None
         r = sc.reject
-        if r.enabled and r.trigger == "speed" and r.at_speed_kmh is not None and st.cas_mps >= r.at_speed_kmh * KMH_MPS:
+        if (
+            r.enabled
+            and r.trigger == "speed"
+            and r.at_speed_kmh is not None
+            and st.cas_mps >= r.at_speed_kmh * KMH_MPS
+        ):
             p.order_reject(st.t_s)
         on_ground = st.wow_main or st.wow_nose
         if p.phase != Phase.HOLD:
             self._event("brake_release", st)
-        if st.cas_mps >= self.speeds.v1_mps and p.phase != Phase.HOLD:
-            self._event("v1", st)
-        if st.cas_mps >= self.speeds.vr_mps and p.phase != Phase.HOLD:
-            self._event("vr", st)
+        pv = self._prev if self._prev is not None else st
+        if p.phase != Phase.HOLD:
+            self._crossing("v1", st, st.cas_mps, pv.cas_mps, self.speeds.v1_mps)
+            self._crossing("vr", st, st.cas_mps, pv.cas_mps, self.speeds.vr_mps)
         if p.thrust_set:
             self._event("thrust_set", st)
         if p.phase == Phase.REJECT:
@@ -330,8 +396,7 @@ class TakeoffSim:
         if self._airborne_once:
             v = st.cas_mps
             self.min_speed_after_liftoff_mps = min(self.min_speed_after_liftoff_mps or v, v)
-            if st.h_low_m >= SCREEN_HEIGHT_M:
-                self._event("35ft", st)
+            self._crossing("35ft", st, st.h_low_m, pv.h_low_m, SCREEN_HEIGHT_M)
             if "35ft" in self._seen:
                 self.min_speed_after_35ft_mps = min(self.min_speed_after_35ft_mps or v, v)
             if st.wow_main and "35ft" in self._seen:
@@ -341,8 +406,9 @@ class TakeoffSim:
         if self.x_energy_m is None and p.phase != Phase.HOLD:
             e = st.h_cg_m + st.tas_mps**2 / (2.0 * G0_MPS2)
             if e >= self.e_req_m:
-                self.x_energy_m = st.x_m
-                self._event("energy_reached", st)
+                e_prev = pv.h_cg_m + pv.tas_mps**2 / (2.0 * G0_MPS2)
+                self._crossing("energy_reached", st, e, e_prev, self.e_req_m)
+                self.x_energy_m = self.events[-1].x_m
         # ground outcomes
         if p.phase == Phase.STOPPED:
             self._finish(
@@ -351,22 +417,37 @@ class TakeoffSim:
             )
             return
         if p.phase == Phase.REJECT and st.x_m > self.x_asda_m + 300.0:
-            self._finish("rejected_overrun", f"still at {st.gs_mps:.1f} m/s 300 m past the ASDA end")
+            self._finish(
+                "rejected_overrun", f"still at {st.gs_mps:.1f} m/s 300 m past the ASDA end"
+            )
             return
-        if on_ground and not self._airborne_once and st.x_m > self.x_end_m and p.phase != Phase.REJECT:
-            self._finish("overrun", f"wheels on the ground at the runway end, {st.cas_mps:.1f} m/s CAS")
+        if (
+            on_ground
+            and not self._airborne_once
+            and st.x_m > self.x_end_m
+            and p.phase != Phase.REJECT
+        ):
+            self._finish(
+                "overrun", f"wheels on the ground at the runway end, {st.cas_mps:.1f} m/s CAS"
+            )
             return
         # obstacle
         if st.x_m >= self.x_obs_m and self.obstacle_clearance_m is None:
-            self.obstacle_clearance_m = st.h_low_m - self.h_obs_m
-            self._event("obstacle", st)
+            self._crossing("obstacle", st, st.x_m, pv.x_m, self.x_obs_m)
+            self.obstacle_clearance_m = self.events[-1].h_low_m - self.h_obs_m
             if self.obstacle_clearance_m < 0.0:
-                self._finish("obstacle_strike", f"{-self.obstacle_clearance_m:.1f} m below the obstacle top")
+                self._finish(
+                    "obstacle_strike", f"{-self.obstacle_clearance_m:.1f} m below the obstacle top"
+                )
                 return
         if self.obstacle_clearance_m is not None and (
             self.x_energy_m is not None or st.x_m > self.x_obs_m + sc.sim.energy_cap_m
         ):
-            self._finish("cleared", "obstacle passed" + ("" if self.x_energy_m is not None else "; energy never reached"))
+            self._finish(
+                "cleared",
+                "obstacle passed"
+                + ("" if self.x_energy_m is not None else "; energy never reached"),
+            )
             return
         if t_rel > sc.sim.max_time_s:
             self._finish("timeout", f"no outcome after {sc.sim.max_time_s:.0f} s")
@@ -385,12 +466,14 @@ class TakeoffSim:
         rec_every = self.sc.sim.record_every
         t_wall = time.perf_counter()
         p = self.pilot
+        run = m.fdm.run
         for _ in range(control_steps):
             if self.done:
                 break
             st = m.state()
             self.state = st
             self._check(st)
+            self._prev = st
             for ob in self.observers:
                 ob.callback(st)
             if self.done:
@@ -408,13 +491,20 @@ class TakeoffSim:
                 cmd.pitch_trim,
             )
             if self._k % max(1, rec_every // every) == 0:
-                self._record(st, cmd.throttle[0] if cmd.throttle else 0.0, cmd.elevator, cmd.rudder, cmd.steer, cmd.brake)
+                self._record(
+                    st,
+                    cmd.throttle[0] if cmd.throttle else 0.0,
+                    cmd.elevator,
+                    cmd.rudder,
+                    cmd.steer,
+                    cmd.brake,
+                )
             self._k += 1
             for _ in range(every):
-                if not m.step():
+                if not run():
                     self._finish("diverged", "JSBSim stopped")
                     break
-                self.steps += 1
+            self.steps += every
         self.wall_time_s += time.perf_counter() - t_wall
         return not self.done
 
@@ -430,6 +520,11 @@ class TakeoffSim:
             if e.name == name:
                 return e
         return None
+
+    def event_x_m(self, name: str) -> float | None:
+        """Runway coordinate of the first event of that name, or None, m."""
+        e = self._ev(name)
+        return None if e is None else e.x_m
 
     def summary(self) -> dict[str, Any]:
         """The JSON summary of the run (SI; calibrated airspeeds)."""
@@ -454,11 +549,11 @@ class TakeoffSim:
             "vr_mps": r(self.speeds.vr_mps),
             "v2_mps": r(self.speeds.v2_mps),
             "vmcg_mps": r(self.speeds.vmcg_mps),
-            "x_v1_m": r(ev("v1").x_m if ev("v1") else None),
-            "x_vr_m": r(ev("vr").x_m if ev("vr") else None),
+            "x_v1_m": r(self.event_x_m("v1")),
+            "x_vr_m": r(self.event_x_m("vr")),
             "x_liftoff_m": r(lo.x_m if lo else None),
             "v_liftoff_mps": r(lo.cas_mps if lo else None),
-            "x_35ft_m": r(ev("35ft").x_m if ev("35ft") else None),
+            "x_35ft_m": r(self.event_x_m("35ft")),
             "x_obstacle_m": r(self.x_obs_m),
             "obstacle_clearance_m": r(self.obstacle_clearance_m),
             "e_req_m": r(self.e_req_m),

@@ -1,0 +1,178 @@
+"""Physics trends and checks against published figures, on the project's Tu-204-class model.
+
+Every run here is a real JSBSim takeoff. Runs are cached per scenario within the session.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from typing import Any
+
+import numpy as np
+import pytest
+
+from dynamics.performance import field_length, oei_climb_gradient
+from dynamics.scenario import Scenario, derive
+from dynamics.takeoff import TakeoffSim
+
+AIRCRAFT = "tu204"
+
+
+def scenario(**changes: Any) -> Scenario:
+    """The Table-1 geometry (3000 m runway, obstacle 100 m at 1000 m), ISA SL, with changes."""
+    base = Scenario.model_validate({"aircraft": AIRCRAFT, "procedure": {"flaps_deg": 18.0}})
+    return derive(base, {k.replace("__", "."): v for k, v in changes.items()})
+
+
+@functools.cache
+def _run(key: tuple[tuple[str, Any], ...]) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    sim = TakeoffSim(scenario(**dict(key)))
+    res = sim.run()
+    return res.summary, res.series
+
+
+def run(**changes: Any) -> dict[str, Any]:
+    """Summary of a (cached) run."""
+    return _run(tuple(sorted(changes.items())))[0]
+
+
+def series(**changes: Any) -> dict[str, np.ndarray]:
+    """Time series of a (cached) run."""
+    return _run(tuple(sorted(changes.items())))[1]
+
+
+NOMINAL = {"mass__gross_kg": 90_000.0}
+
+
+# --- trends --------------------------------------------------------------------------------------
+@pytest.mark.parametrize(
+    ("change", "longer"),
+    [
+        ({"mass__gross_kg": 103_000.0}, True),
+        ({"weather__isa_dev_c": 20.0}, True),
+        ({"airfield__elevation_m": 1500.0}, True),
+        ({"weather__wind_speed_mps": 5.0, "weather__wind_from_deg": 180.0}, True),  # tailwind
+        ({"weather__wind_speed_mps": 10.0, "weather__wind_from_deg": 0.0}, False),  # headwind
+        ({"failure__engine": 1, "failure__at_v1": True}, True),
+    ],
+    ids=["heavier", "hotter", "higher", "tailwind", "headwind", "engine_out"],
+)
+def test_takeoff_distance_trends(change: dict[str, Any], longer: bool) -> None:
+    """Heavier, hotter, higher, tailwind, engine out: longer to 35 ft; headwind: shorter."""
+    base = run(**NOMINAL, procedure__style="energetic")
+    other = run(**{**NOMINAL, "procedure__style": "energetic", **change})
+    assert base["x_35ft_m"] is not None and other["x_35ft_m"] is not None
+    if longer:
+        assert other["x_35ft_m"] > base["x_35ft_m"] + 20.0
+    else:
+        assert other["x_35ft_m"] < base["x_35ft_m"] - 20.0
+
+
+def test_wet_runway_longer_rejected_stop() -> None:
+    """A rejected takeoff at the same speed stops further down a wet runway than a dry one."""
+    rej = {"reject__enabled": True, "reject__trigger": "speed", "reject__at_speed_kmh": 220.0}
+    dry = run(**NOMINAL, **rej)
+    wet = run(**NOMINAL, **rej, airfield__surface="wet")
+    assert dry["outcome"] == "rejected_stopped"
+    assert wet["outcome"] in ("rejected_stopped", "rejected_overrun")
+    x_stop = lambda s: next(e["x_m"] for e in s["events"] if e["name"] == "stopped")  # noqa: E731
+    assert x_stop(wet) > x_stop(dry) + 50.0
+
+
+# --- the paper's rotation speeds -----------------------------------------------------------------
+@pytest.mark.parametrize(("mass_t", "vr_kmh"), [(70, 210.0), (90, 228.0), (105, 245.0)])
+def test_vr_within_5pct_of_paper(mass_t: int, vr_kmh: float) -> None:
+    """Paper: VR with 18 deg flaps at 70/90/105 t is 210/228/245 km/h; ours within 5 %."""
+    s = run(mass__gross_kg=mass_t * 1000.0)
+    assert s["vr_mps"] * 3.6 == pytest.approx(vr_kmh, rel=0.05)
+    assert s["v1_mps"] <= s["vr_mps"] < s["v2_mps"]
+
+
+# --- published figures nobody here wrote ---------------------------------------------------------
+@pytest.mark.parametrize("mass_kg", [90_000.0, 100_000.0])
+def test_comfortable_mean_acceleration_in_wrap_band(mass_kg: float) -> None:
+    """OpenAP WRAP (ADS-B, B757-200, same engines): mean takeoff acceleration 1.46-2.37 m/s^2."""
+    s = run(mass__gross_kg=mass_kg, procedure__style="comfortable")
+    lo = next(e for e in s["events"] if e["name"] == "liftoff")
+    br = next(e for e in s["events"] if e["name"] == "brake_release")
+    ser = series(mass__gross_kg=mass_kg, procedure__style="comfortable")
+    i = int(np.searchsorted(ser["t_s"], lo["t_s"]))
+    a_mean = ser["gs_mps"][i] / (lo["t_s"] - br["t_s"])
+    assert 1.46 <= a_mean <= 2.37
+
+
+def test_full_thrust_acceleration_matches_hand_calculation() -> None:
+    """Mean acceleration to lift-off at full thrust within 10 % of T - D - mu (W - L) at 0.707 VLOF."""
+    kw = {"mass__gross_kg": 90_000.0, "procedure__style": "energetic"}
+    s, ser = run(**kw), series(**kw)
+    lo = next(e for e in s["events"] if e["name"] == "liftoff")
+    br = next(e for e in s["events"] if e["name"] == "brake_release")
+    i_lo = int(np.searchsorted(ser["t_s"], lo["t_s"]))
+    v_lof = ser["gs_mps"][i_lo]
+    a_mean = v_lof / (lo["t_s"] - br["t_s"])
+    j = int(np.searchsorted(ser["gs_mps"][:i_lo], v_lof / math.sqrt(2.0)))
+    m = s["mass_kg"]
+    w = m * 9.80665
+    hand = (ser["thrust_total_n"][j] - ser["drag_n"][j] - 0.02 * (w - ser["lift_n"][j])) / m
+    assert a_mean == pytest.approx(hand, rel=0.10)
+
+
+@pytest.mark.parametrize("mass_kg", [70_000.0, 103_000.0])
+def test_liftoff_speed_over_vr(mass_kg: float) -> None:
+    """Lift-off speed between 1.03 and 1.10 of the model's own VR."""
+    s = run(mass__gross_kg=mass_kg, procedure__style="energetic")
+    assert 1.03 <= s["v_liftoff_mps"] / s["vr_mps"] <= 1.10
+    assert not s["tail_strike"]
+
+
+def test_cs25_113_takeoff_distance_near_published_1800m() -> None:
+    """CS 25.113 takeoff distance at 103 t, ISA SL, dry within 10 % of the published 1800 m."""
+    fl = field_length(scenario(mass__gross_kg=103_000.0))
+    assert fl.takeoff_distance_m is not None
+    assert fl.takeoff_distance_m == pytest.approx(1800.0, rel=0.10)
+
+
+def test_oei_second_segment_gradient_at_mtow() -> None:
+    """CS 25.121(b): one engine out, gear up, takeoff flaps, at V2: gradient >= 2.4 % at MTOW."""
+    g = oei_climb_gradient(scenario(mass__gross_kg=103_000.0))
+    assert g is not None
+    assert g >= 0.024
+
+
+# --- centreline ----------------------------------------------------------------------------------
+@pytest.mark.parametrize("from_deg", [90.0, 270.0])
+def test_centreline_in_25kt_crosswind(from_deg: float) -> None:
+    """Lateral deviation on the ground within 3 m in a 25 kt crosswind."""
+    s = run(**NOMINAL, weather__wind_speed_mps=25 * 0.514444, weather__wind_from_deg=from_deg)
+    assert s["outcome"] == "cleared"
+    assert s["max_lateral_deviation_ground_m"] <= 3.0
+    assert abs(s["crosswind_mps"]) == pytest.approx(25 * 0.514444, rel=1e-6)
+
+
+@pytest.mark.parametrize("engine", [1, 2])
+def test_centreline_with_engine_failed_at_vmcg(engine: int) -> None:
+    """An engine failed at the documented VMCG keeps the aircraft on the runway (within 10 m)."""
+    s0 = run(**NOMINAL)
+    vmcg_kmh = s0["vmcg_mps"] * 3.6
+    s = run(**NOMINAL, failure__engine=engine, failure__at_speed_kmh=vmcg_kmh)
+    assert s["outcome"] != "runway_excursion"
+    assert s["max_lateral_deviation_ground_m"] <= 10.0
+
+
+# --- CG matters ----------------------------------------------------------------------------------
+def test_cg_changes_rotation() -> None:
+    """A forward CG needs more nose-up elevator to rotate than an aft one (same mass)."""
+    fwd = series(**NOMINAL, mass__cg_mac=0.22, procedure__style="energetic")
+    aft = series(**NOMINAL, mass__cg_mac=0.45, procedure__style="energetic")
+    rot = lambda ser: float(np.min(ser["elevator_cmd"][ser["phase"] == 2]))  # noqa: E731
+    assert rot(fwd) < rot(aft) - 0.02
+
+
+def test_same_scenario_same_summary() -> None:
+    """The same scenario and seed give the same summary, bit for bit, wall times aside."""
+    sc = scenario(**NOMINAL, weather__turbulence="light", weather__wind_speed_mps=5.0)
+    a, b = TakeoffSim(sc).run().summary, TakeoffSim(sc).run().summary
+    a.pop("wall_time_s")
+    b.pop("wall_time_s")
+    assert a == b

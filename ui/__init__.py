@@ -1,0 +1,1 @@
+"""The browser stand: viser scene and operator panels."""
