@@ -302,12 +302,12 @@ def type_problems(data: dict[str, Any]) -> list[str]:
     out: list[str] = []
     mass = data.get("mass", {})
     m = mass.get("gross_kg", Mass().gross_kg) if isinstance(mass, dict) else None
-    if isinstance(m, int | float) and not isinstance(m, bool):
-        if not at.min_takeoff_mass_kg <= m <= at.max_accepted_mass_kg:
-            out.append(
-                f"mass.gross_kg: outside the {name} range; given {m!r} "
-                f"(allowed: {at.min_takeoff_mass_kg:.0f} to {at.max_accepted_mass_kg:.0f} kg)"
-            )
+    numeric = isinstance(m, int | float) and not isinstance(m, bool)
+    if numeric and not at.min_takeoff_mass_kg <= m <= at.max_accepted_mass_kg:  # type: ignore[operator]
+        out.append(
+            f"mass.gross_kg: outside the {name} range; given {m!r} "
+            f"(allowed: {at.min_takeoff_mass_kg:.0f} to {at.max_accepted_mass_kg:.0f} kg)"
+        )
     fail = data.get("failure", {})
     e = fail.get("engine", 0) if isinstance(fail, dict) else None
     if isinstance(e, int) and not isinstance(e, bool) and e > at.engines:
