@@ -49,6 +49,8 @@ class AircraftType:
     notes: str = ""
     payload_x_m: tuple[float, float] | None = None  # bundled: stations the stand adds
     tail_x_m: float | None = None  # bundled: tail-strike point the stand adds
+    takeoff_trim_cg_mac: tuple[float, ...] = (0.35,)
+    takeoff_trim: tuple[float, ...] = (0.0,)
     extra: dict[str, Any] = field(default_factory=dict)
 
     def flap_cmd_norm(self, flaps_deg: float) -> float:
@@ -58,6 +60,12 @@ class AircraftType:
             key=lambda k: abs(self.flap_detents_deg[k] - flaps_deg),
         )
         return self.flap_detents_cmd_norm[i]
+
+    def takeoff_trim_for(self, cg_mac: float) -> float:
+        """Take-off stabilizer setting (pitch-trim-cmd-norm) for a CG, interpolated."""
+        import numpy as np
+
+        return float(np.interp(cg_mac, self.takeoff_trim_cg_mac, self.takeoff_trim))
 
     def cg_x_m(self, cg_mac: float) -> float:
         """Structural x of a CG given as a fraction of MAC, m."""
@@ -92,6 +100,8 @@ def _from_toml(name: str, path: Path, source: str) -> AircraftType:
         if "payload_x_m" in st
         else None,
         tail_x_m=float(st["tail_x_m"]) if "tail_x_m" in st else None,
+        takeoff_trim_cg_mac=tuple(float(x) for x in st.get("takeoff_trim_cg_mac", [0.35])),
+        takeoff_trim=tuple(float(x) for x in st.get("takeoff_trim", [0.0])),
         extra=d,
     )
 

@@ -243,9 +243,6 @@ class FlightModel:
                 "forces/fbx-total-lbs",
                 "forces/fby-total-lbs",
                 "forces/fbz-total-lbs",
-                "forces/fbx-weight-lbs",
-                "forces/fby-weight-lbs",
-                "forces/fbz-weight-lbs",
                 "velocities/u-aero-fps",
                 "velocities/v-aero-fps",
                 "velocities/w-aero-fps",
@@ -263,13 +260,27 @@ class FlightModel:
         self._getters = tuple(node.get_double_value for node in self._in.values())
         self._thrust = [p(f"propulsion/engine[{i}]/thrust-lbs") for i in range(ne)]
         self._n2 = [p(f"propulsion/engine[{i}]/n2") for i in range(ne)]
-        self._wow = [p(f"gear/unit[{i}]/WOW") for i in range(len(self.contacts))]
-        self._wow_get = tuple(node.get_double_value for node in self._wow)
-        self.i_nose = [
-            i for i, c in enumerate(self.contacts) if c.kind == "BOGEY" and c.brake_group == "NONE"
+        # JSBSim files wheels under gear/unit[i] and structure points under contact/unit[i]
+        self._wow = [
+            p(f"{'contact' if c.kind == 'STRUCTURE' else 'gear'}/unit[{i}]/WOW")
+            for i, c in enumerate(self.contacts)
         ]
+        self._wow_get = tuple(node.get_double_value for node in self._wow)
         self.i_main = [i for i, c in enumerate(self.contacts) if c.brake_group in ("LEFT", "RIGHT")]
-        self.i_tail = [i for i, c in enumerate(self.contacts) if c.name.upper() == "TAIL"]
+        z_main = min((self.contacts[i].z_m for i in self.i_main), default=0.0)
+        x_main = min((self.contacts[i].x_m for i in self.i_main), default=0.0)
+        # the nose gear: an unbraked wheel forward of the mains at about their height
+        # (tail bumpers and engine-pod contacts sit higher)
+        self.i_nose = [
+            i
+            for i, c in enumerate(self.contacts)
+            if c.kind == "BOGEY"
+            and c.brake_group == "NONE"
+            and c.x_m < x_main - 2.0
+            and abs(c.z_m - z_main) < 0.5
+            and "TAIL" not in c.name.upper()
+        ]
+        self.i_tail = [i for i, c in enumerate(self.contacts) if "TAIL" in c.name.upper()]
         self._out_throttle = [p(f"fcs/throttle-cmd-norm[{i}]") for i in range(ne)]
         self._out = {
             k: p(k)
@@ -503,9 +514,6 @@ class FlightModel:
             fxt,
             fyt,
             fzt,
-            fxw,
-            fyw,
-            fzw,
             u,
             v,
             w,
@@ -523,8 +531,11 @@ class FlightModel:
         north, east = north_ft * FT_M, east_ft * FT_M
         x_raw, y_raw = north * c + east * s, -north * s + east * c
         vn, ve = vn_fps * FT_M, ve_fps * FT_M
-        # specific force at the CG: all forces except gravity, body axes, along the air velocity
-        fx, fy, fz = fxt - fxw, fyt - fyw, fzt - fzw
+        # specific force at the CG along the air velocity. JSBSim's forces/fb?-total-lbs are
+        # the sum of aerodynamic, propulsive, ground and external forces: gravity is not in
+        # them (checked: in a climb at gamma = 0.2 rad, subtracting the weight components
+        # made n_x exceed (dV/dt)/g + sin(gamma) by sin(gamma)).
+        fx, fy, fz = fxt, fyt, fzt
         vt = math.sqrt(u * u + v * v + w * w)
         nx = (fx * u + fy * v + fz * w) / (vt * w_lbs) if vt > 0.5 else fx / w_lbs
         psi_err = (psi - self.heading_rad + math.pi) % (2 * math.pi) - math.pi

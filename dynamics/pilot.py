@@ -64,6 +64,7 @@ class PilotSettings:
     gear_up_delay_s: float
     wheelbase_m: float
     max_steer_deg: float
+    takeoff_trim: float = 0.0  # stabilizer setting for the take-off (from the CG)
 
 
 PEDAL_STEER_DEG = 7.0
@@ -97,6 +98,7 @@ class Pilot:
     thrust_set: bool = False
     _n2_prev: tuple[float, ...] = ()
     events: list[tuple[str, float]] = field(default_factory=list)
+    trim: float | None = None  # present stabilizer command
     pitch_override: float | None = None  # energy control: commanded pitch, deg
     throttle_override: float | None = None  # energy control: commanded lever
 
@@ -267,6 +269,12 @@ class Pilot:
             self.lever = 0.0
             cmd.brake = 1.0
 
+        # stabilizer: the take-off setting; in the air an auto-trim offloads the elevator
+        if self.trim is None:
+            self.trim = s.takeoff_trim
+        if self.phase == Phase.AIRBORNE:
+            self.trim = _clip(self.trim + 0.3 * cmd.elevator * self.dt_s, -1.0, 1.0)
+        cmd.pitch_trim = self.trim
         lever = self.lever if self.throttle_override is None else self.throttle_override
         cmd.throttle = [0.0 if i in self.failed else lever for i in range(n)]
         cmd.gear_down = self.gear_down

@@ -1,7 +1,8 @@
 """Flight-manual speeds computed from the model: VSR, V2, VR, V1 (calibrated airspeeds, m/s).
 
-- VSR: 1-g reference stall speed from the model's own CLmax, probed in free air (out of
-  ground effect) by sweeping the angle of attack in JSBSim with the takeoff flaps, gear down.
+- VSR: 1-g reference stall speed from the model's own trimmed CLmax at the CG flown,
+  probed in free air (out of ground effect) by sweeping the angle of attack in JSBSim with
+  the takeoff flaps, gear down.
 - V2 = max(1.13 VSR, 1.10 VMCA)                        (CS 25.107(b), (c), twins)
 - VR = max(vr_over_v2 * V2, 1.05 VMCA)                 (CS 25.107(e); vr_over_v2 per type)
 - V1 = min(VR, max(VMCG, VR - 5 kt))                   (CS 25.107(a): VMCG <= V1 <= VR)
@@ -23,33 +24,46 @@ V1_BELOW_VR_KT = 5.0
 
 
 @functools.cache
-def clmax(name: str, flaps_deg: float) -> tuple[float, float]:
-    """(CLmax, alpha at CLmax in deg) of a type in free air with the given flaps, gear down."""
-    from dynamics.model import new_fdm
+def clmax(name: str, flaps_deg: float, cg_mac: float = 0.35) -> tuple[float, float]:
+    """(trimmed CLmax, alpha at CLmax in deg) of a type in free air, flaps set, gear down.
+
+    At each angle of attack the elevator that zeroes the aerodynamic pitching moment about
+    the CG is found (the moment is linear in elevator: two probes), and the lift taken there:
+    a 1-g stall is a trimmed one, and a forward CG, with more tail download, stalls higher.
+    """
+    from dynamics.model import FlightModel
 
     at = aircraft_type(name)
-    fdm = new_fdm(at, 1.0 / 120.0)
+    m = FlightModel(at, 1.0 / 120.0)
+    m.set_mass_cg(0.5 * (at.min_takeoff_mass_kg + at.mtow_kg), cg_mac)
+    fdm = m.fdm
     fdm["ic/h-agl-ft"] = 3000.0 / FT_M
     fdm["ic/terrain-elevation-ft"] = 0.0
     fdm["ic/vc-kts"] = 160.0
     fdm["ic/gamma-deg"] = 0.0
-    fdm["fcs/flap-cmd-norm"] = at.flap_cmd_norm(flaps_deg)
-    fdm["fcs/flap-pos-norm"] = at.flap_cmd_norm(flaps_deg)
+    norm = at.flap_cmd_norm(flaps_deg)
     fdm["gear/gear-cmd-norm"] = 1.0
     fdm["gear/gear-pos-norm"] = 1.0
     sw_m2 = fdm["metrics/Sw-sqft"] * FT_M**2
-    best = (-1.0, 0.0)
-    for i in range(0, 61):
-        a_deg = i * 0.5
-        fdm["ic/alpha-deg"] = a_deg
-        fdm["ic/theta-deg"] = a_deg
-        fdm.run_ic()
-        # flaps settle through the FCS kinematic: force the position for the probe
-        fdm["fcs/flap-pos-norm"] = at.flap_cmd_norm(flaps_deg)
+
+    def probe(alpha_deg: float, elevator: float) -> tuple[float, float]:
+        fdm["ic/alpha-deg"] = alpha_deg
+        fdm["ic/theta-deg"] = alpha_deg
+        fdm["fcs/elevator-cmd-norm"] = elevator
+        fdm["fcs/flap-cmd-norm"] = norm
+        fdm["fcs/flap-pos-norm"] = norm  # the flap kinematic would take seconds
         fdm.run_ic()
         q_pa = fdm["aero/qbar-psf"] * PSF_PA
         lift_n = fdm["forces/fwz-aero-lbs"] * LBF_N  # JSBSim wind axes: drag, side, lift
-        cl = lift_n / (q_pa * sw_m2)
+        return lift_n / (q_pa * sw_m2), fdm["moments/m-aero-lbsft"]
+
+    best = (-1.0, 0.0)
+    for i in range(0, 61):
+        a_deg = i * 0.5
+        cl1, m1 = probe(a_deg, -0.5)
+        cl2, m2 = probe(a_deg, 0.5)
+        f = 0.5 if m2 == m1 else min(1.0, max(-0.5, -m1 / (m2 - m1)))  # elevator -0.5 + f
+        cl = cl1 + f * (cl2 - cl1) / 1.0
         if cl > best[0]:
             best = (cl, a_deg)
         elif cl < best[0] - 0.05:
@@ -86,10 +100,15 @@ def vsr_eas_mps(mass_kg: float, clmax_: float, wing_area_m2_: float) -> float:
 
 
 def takeoff_speeds(
-    at: AircraftType, mass_kg: float, flaps_deg: float, p_pa: float, t_k: float
+    at: AircraftType,
+    mass_kg: float,
+    flaps_deg: float,
+    p_pa: float,
+    t_k: float,
+    cg_mac: float = 0.35,
 ) -> VSpeeds:
     """Flight-manual V-speeds of a type at a mass, flaps and field pressure/temperature."""
-    cl, _ = clmax(at.name, flaps_deg)
+    cl, _ = clmax(at.name, flaps_deg, round(cg_mac, 3))
     vsr = cas_from_eas_mps(vsr_eas_mps(mass_kg, cl, wing_area_m2(at.name)), p_pa, t_k)
     v2 = max(1.13 * vsr, 1.10 * at.vmca_mps)
     vr = max(at.vr_over_v2 * v2, 1.05 * at.vmca_mps)

@@ -135,8 +135,8 @@ class TakeoffSim:
         self.speeds = self._speeds()
         self.thrust_fraction = self._thrust_fraction()
         contacts = self.model.contacts
-        noses = [c for c in contacts if c.kind == "BOGEY" and c.brake_group == "NONE"]
-        mains = [c for c in contacts if c.brake_group in ("LEFT", "RIGHT")]
+        noses = [contacts[i] for i in self.model.i_nose]
+        mains = [contacts[i] for i in self.model.i_main]
         wheelbase = (
             abs(np.mean([c.x_m for c in mains]) - np.mean([c.x_m for c in noses]))
             if noses and mains
@@ -161,6 +161,7 @@ class TakeoffSim:
                 gear_up_delay_s=sc.procedure.gear_up_delay_s,
                 wheelbase_m=float(wheelbase),
                 max_steer_deg=10.0,
+                takeoff_trim=at.takeoff_trim_for(sc.mass.cg_mac),
             ),
             dt_s=self.dt_s * sc.sim.control_every,
         )
@@ -214,7 +215,9 @@ class TakeoffSim:
     def _speeds(self) -> VSpeeds:
         sc = self.sc
         m_for = sc.procedure.speeds_for_mass_kg or sc.mass.gross_kg
-        vs = takeoff_speeds(self.at, m_for, self.flaps_deg, self.env.p_pa, self.env.t_k)
+        vs = takeoff_speeds(
+            self.at, m_for, self.flaps_deg, self.env.p_pa, self.env.t_k, sc.mass.cg_mac
+        )
         p = sc.procedure
         over = {
             "v1_mps": p.v1_kmh * KMH_MPS if p.v1_kmh else vs.v1_mps,
@@ -411,6 +414,7 @@ class TakeoffSim:
                 self.x_energy_m = self.events[-1].x_m
         # ground outcomes
         if p.phase == Phase.STOPPED:
+            self._event("stopped", st)
             self._finish(
                 "rejected_stopped" if st.x_m <= self.x_asda_m else "rejected_overrun",
                 f"stopped at x={st.x_m:.0f} m (ASDA end {self.x_asda_m:.0f} m)",

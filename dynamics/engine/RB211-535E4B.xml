@@ -13,9 +13,12 @@
     MilThrust() = delta * L(M) * F(dT)
       delta  = atmosphere/delta, ambient pressure ratio: corrected thrust F/delta held
                constant inside the flat-rated band (simple corrected-parameter scaling);
-      L(M)   = Mach lapse of a BPR~4 turbofan at take-off power, sea level:
-               0.85 at M 0.2, 0.80 at M 0.3 (used at all altitudes: the stand only flies
-               low; it is pessimistic at cruise altitudes);
+      L(M)   = Mach lapse of a BPR~4 turbofan at take-off power, sea level, from
+               Torenbeek's take-off thrust formula (Synthesis of Subsonic Airplane Design):
+               L = 1 - 0.45 (1+B) M / sqrt((1+0.75 B) G) + (0.6 + 0.13 B/G) M^2 with
+               B = 4.1, G = 0.9: 0.89 at M 0.1, 0.81 at M 0.2, 0.75 at M 0.3; beyond
+               M 0.4 (outside the formula's range) a flat tail (used at all altitudes: the
+               stand only flies low);
       F(dT)  = flat rating: 1 up to ISA+15 K, then -0.9 %/K.  dT is the ambient
                temperature minus the ISA temperature at the pressure altitude.
   Idle thrust about 4 % of static at M 0, falling with ram drag.
@@ -66,18 +69,18 @@
         <independentVar lookup="row">velocities/mach</independentVar>
         <tableData>
           0.00  1.000
-          0.05  0.979
-          0.10  0.925
-          0.15  0.885
-          0.20  0.850
-          0.25  0.823
-          0.30  0.800
-          0.40  0.762
-          0.50  0.732
-          0.60  0.710
-          0.70  0.694
-          0.80  0.684
-          0.90  0.680
+          0.05  0.943
+          0.10  0.892
+          0.15  0.847
+          0.20  0.808
+          0.25  0.775
+          0.30  0.748
+          0.40  0.711
+          0.50  0.683
+          0.60  0.662
+          0.70  0.648
+          0.80  0.638
+          0.90  0.634
         </tableData>
       </table>
       <!-- flat rating: 1 - 0.009 * max(0, dT_isa_K - 15), floored at 0.5 -->

@@ -434,7 +434,8 @@
       </table>
     </function>
 
-    <!-- wing-body-tail lift, elevator and stabilizer at zero, free air;
+    <!-- wing-body-tail lift, elevator and stabilizer at zero, free air; flaps shift the
+         lift curve up (double-slotted: dCL ~0.62 at 18 deg), slats delay the stall;
          body alpha (wing incidence 3.25 deg included), column = flap deg (slats with flap) -->
     <function name="aero/function/CL-basic">
       <table>
@@ -442,29 +443,28 @@
         <independentVar lookup="column">fcs/flap-pos-deg</independentVar>
         <tableData>
                    0.0     18.0    28.0    37.0
-          -90.0    0.00    0.00    0.00    0.00
-          -20.0   -0.70   -0.50   -0.35   -0.20
-          -10.0   -0.50   -0.20    0.00    0.20
-           -5.0   -0.05    0.29    0.49    0.69
-            0.0    0.40    0.78    0.98    1.18
-            4.0    0.763   1.172   1.372   1.572
-            8.0    1.126   1.564   1.764   1.964
-           10.0    1.29    1.760   1.960   2.160
-           11.0    1.36    1.858   2.055   2.250
-           12.0    1.45    1.950   2.140   2.330
-           13.0    1.51    2.040   2.225   2.410
-           13.5    1.53    2.085   2.265   2.450
-           14.0    1.52    2.130   2.305   2.490
-           15.0    1.45    2.220   2.390   2.560
-           16.0    1.33    2.300   2.450   2.610
-           17.0    1.20    2.350   2.480   2.600
-           17.5    1.15    2.360   2.470   2.560
-           18.0    1.10    2.330   2.420   2.480
-           20.0    0.98    2.100   2.150   2.180
-           24.0    0.92    1.750   1.780   1.800
-           30.0    0.95    1.380   1.400   1.420
-           45.0    0.90    1.100   1.100   1.100
-           90.0    0.00    0.00    0.00    0.00
+           -90.0   0.000   0.000   0.000   0.000
+           -20.0  -0.700  -0.500  -0.350  -0.200
+           -10.0  -0.500  -0.200   0.000   0.200
+            -5.0  -0.050   0.565   0.765   0.964
+             0.0   0.400   1.018   1.218   1.418
+             4.0   0.763   1.381   1.580   1.780
+             8.0   1.126   1.742   1.942   2.141
+            10.0   1.290   1.922   2.122   2.322
+            11.0   1.360   2.015   2.213   2.411
+            12.0   1.450   2.106   2.302   2.496
+            13.0   1.510   2.196   2.385   2.564
+            14.0   1.520   2.278   2.447   2.597
+            15.0   1.450   2.336   2.474   2.610
+            15.5   1.390   2.351   2.480   2.600
+            16.0   1.330   2.360   2.470   2.570
+            17.0   1.200   2.320   2.390   2.450
+            18.0   1.100   2.200   2.260   2.330
+            20.0   0.980   1.960   2.040   2.130
+            24.0   0.920   1.640   1.780   1.800
+            30.0   0.950   1.380   1.400   1.420
+            45.0   0.900   1.100   1.100   1.100
+            90.0   0.000   0.000   0.000   0.000
         </tableData>
       </table>
     </function>
@@ -723,7 +723,7 @@
               <property>velocities/p-aero-rad_sec</property>
             </product>
             <product> <value>-0.008</value> <property>fcs/left-aileron-pos-rad</property> </product>
-            <product> <value>-0.150</value> <property>fcs/rudder-pos-rad</property> </product>
+            <product> <value>-0.125</value> <property>fcs/rudder-pos-rad</property> </product>
           </sum>
         </product>
       </function>
