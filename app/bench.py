@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import statistics
 import time
 from typing import Any
 
@@ -25,13 +26,19 @@ def bare_us_per_step(sc: Scenario, steps: int) -> float:
     return (time.perf_counter() - t0) / steps * 1e6
 
 
-def run_bench(sc: Scenario, repeats: int = 3) -> dict[str, Any]:
-    """Best-of-N figures: realtime factor, stand and bare us/step, and their ratio."""
+def run_bench(sc: Scenario, repeats: int = 5) -> dict[str, Any]:
+    """Best-of-N figures, stand and bare loop interleaved: realtime factor, us/step, ratio.
+
+    The machine's speed drifts by tens of percent between seconds here; interleaving the
+    two measurements and taking each one's minimum keeps the ratio honest.
+    """
     from dynamics.takeoff import TakeoffSim
 
     best_wall = float("inf")
+    best_bare = float("inf")
     steps = 0
     sim_time = 0.0
+    ratios = []
     for _ in range(max(1, repeats)):
         sim = TakeoffSim(sc)
         sim.run()
@@ -39,7 +46,9 @@ def run_bench(sc: Scenario, repeats: int = 3) -> dict[str, Any]:
             best_wall = sim.wall_time_s
             steps = sim.steps
             sim_time = float(sim.summary()["sim_time_s"])
-    bare = min(bare_us_per_step(sc, min(steps, 8000)) for _ in range(max(1, repeats)))
+        bare_i = bare_us_per_step(sc, min(sim.steps, 8000))
+        best_bare = min(best_bare, bare_i)
+        ratios.append(sim.wall_time_s / max(sim.steps, 1) * 1e6 / bare_i)
     stand = best_wall / max(steps, 1) * 1e6
     return {
         "scenario": sc.name,
@@ -48,9 +57,12 @@ def run_bench(sc: Scenario, repeats: int = 3) -> dict[str, Any]:
         "wall_time_s": round(best_wall, 4),
         "realtime_factor": round(sim_time / best_wall, 1),
         "stand_us_per_step": round(stand, 2),
-        "bare_jsbsim_us_per_step": round(bare, 2),
-        "ratio_to_bare_jsbsim": round(stand / bare, 3),
+        "bare_jsbsim_us_per_step": round(best_bare, 2),
+        # the median of back-to-back pairs: robust to the machine's drift
+        "ratio_to_bare_jsbsim": round(float(statistics.median(ratios)), 3),
+        "ratio_of_best_times": round(stand / best_bare, 3),
         "control_rate_hz": round(1.0 / (sc.sim.dt_s * sc.sim.control_every), 1),
         "record_rate_hz": round(1.0 / (sc.sim.dt_s * sc.sim.record_every), 1),
         "model_rate_hz": round(1.0 / sc.sim.dt_s, 1),
+        "repeats": repeats,
     }

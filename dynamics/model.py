@@ -258,8 +258,11 @@ class FlightModel:
             )
         }
         self._getters = tuple(node.get_double_value for node in self._in.values())
+        self.cas_kts_getter = self._in["velocities/vc-kts"].get_double_value
         self._thrust = [p(f"propulsion/engine[{i}]/thrust-lbs") for i in range(ne)]
         self._n2 = [p(f"propulsion/engine[{i}]/n2") for i in range(ne)]
+        self._thrust_get = tuple(node.get_double_value for node in self._thrust)
+        self._n2_get = tuple(node.get_double_value for node in self._n2)
         # JSBSim files wheels under gear/unit[i] and structure points under contact/unit[i]
         self._wow = [
             p(f"{'contact' if c.kind == 'STRUCTURE' else 'gear'}/unit[{i}]/WOW")
@@ -546,7 +549,7 @@ class FlightModel:
             h_agl_cg - (-sth * xb + sph * cth * yb + cph * cth * zb)
             for xb, yb, zb in self._contact_body
         )
-        wow = [x() > 0.5 for x in self._wow_get]
+        wg = self._wow_get
         h_cg = h_agl_cg
         tas = vt_fps * FT_M
         ok = math.isfinite(h_cg) and math.isfinite(tas) and math.isfinite(x_raw)
@@ -572,11 +575,11 @@ class FlightModel:
             nx=nx,
             nx_pilot=nx_pilot,
             nz=nz,
-            wow_main=any(wow[i] for i in self.i_main),
-            wow_nose=any(wow[i] for i in self.i_nose),
-            wow_tail=any(wow[i] for i in self.i_tail),
-            thrust_n=tuple(t.get_double_value() * LBF_N for t in self._thrust),
-            n2_pct=tuple(t.get_double_value() for t in self._n2),
+            wow_main=any(wg[i]() > 0.5 for i in self.i_main),
+            wow_nose=any(wg[i]() > 0.5 for i in self.i_nose),
+            wow_tail=any(wg[i]() > 0.5 for i in self.i_tail),
+            thrust_n=tuple([t() * LBF_N for t in self._thrust_get]),
+            n2_pct=tuple([t() for t in self._n2_get]),
             mass_kg=w_lbs * LB_KG,
             p_pa=p_psf * PSF_PA,
             t_k=t_r / 1.8,

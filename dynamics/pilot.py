@@ -99,6 +99,7 @@ class Pilot:
     _n2_prev: tuple[float, ...] = ()
     events: list[tuple[str, float]] = field(default_factory=list)
     trim: float | None = None  # present stabilizer command
+    _t_now: float = 0.0
     pitch_override: float | None = None  # energy control: commanded pitch, deg
     throttle_override: float | None = None  # energy control: commanded lever
 
@@ -106,8 +107,11 @@ class Pilot:
         self.events.append((name, t_s))
 
     def fail_engine(self, idx: int) -> None:
-        """Note that engine idx (0-based) has failed; its lever is retarded."""
+        """Engine idx (0-based) has failed: its lever is retarded and, on a reduced-thrust
+        (assumed temperature) takeoff, the live engines go to full rated thrust, as crews do."""
         self.failed.add(idx)
+        self.s.takeoff_throttle = 1.0
+        self._event("toga", self._t_now)
 
     def order_reject(self, t_s: float) -> None:
         """Start a rejected takeoff at t_s (if still on the ground)."""
@@ -162,6 +166,7 @@ class Pilot:
         """One control step: phase logic and the channel laws."""
         s = self.s
         t = st.t_s
+        self._t_now = t
         n = s.n_engines
         cmd = Commands(throttle=[0.0] * n)
         on_ground = st.wow_main or st.wow_nose
@@ -197,7 +202,7 @@ class Pilot:
             if self.lever < s.takeoff_throttle:
                 self.lever = min(
                     s.takeoff_throttle,
-                    self.lever + self.dt_s * s.takeoff_throttle / s.advance_time_s,
+                    self.lever + self.dt_s / s.advance_time_s,
                 )
             elif not self.thrust_set and self._spooled(st):
                 self.thrust_set = True

@@ -225,10 +225,10 @@ class Sim(_Strict):
     ] = 1.0 / 120.0
     control_every: Annotated[
         int, Field(ge=1, le=12, description="pilot automation runs every N model steps")
-    ] = 4
+    ] = 8
     record_every: Annotated[
         int, Field(ge=1, le=120, description="time series sample every N model steps")
-    ] = 4
+    ] = 8
     max_time_s: Annotated[float, Field(ge=10.0, le=600.0, description="simulated time cap, s")] = (
         180.0
     )

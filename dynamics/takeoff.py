@@ -22,7 +22,7 @@ from dynamics.performance import lever_for_thrust_fraction, reduced_thrust_fract
 from dynamics.pilot import Phase, Pilot, PilotSettings, climb_speed_mps
 from dynamics.scenario import Scenario
 from dynamics.speeds import VSpeeds, takeoff_speeds
-from dynamics.units import FT_M, G0_MPS2, KMH_MPS
+from dynamics.units import FT_M, G0_MPS2, KMH_MPS, KT_MPS
 
 SCREEN_HEIGHT_M = 35.0 * FT_M
 """CS 25.111 screen height, dry runway, m."""
@@ -172,9 +172,11 @@ class TakeoffSim:
         self.x_obs_m = self.x_end_m + sc.obstacle.distance_m
         self.h_obs_m = sc.obstacle.height_m
         self.v2_tas_mps = tas_from_cas_mps(self.speeds.v2_mps, e.p_pa, e.t_k)
+        self._vr_kts = self.speeds.vr_mps / KT_MPS
         self.e_req_m = self.h_obs_m + self.v2_tas_mps**2 / (2.0 * G0_MPS2)
         # bookkeeping
-        self.series: dict[str, list[float]] = {k: [] for k in SERIES_COLUMNS}
+        self._rows: list[tuple[float, ...]] = []
+        self._series_cache: tuple[int, dict[str, np.ndarray]] | None = None
         self.events: list[Event] = []
         self.observers: list[Observer] = []
         self.steps = 0
@@ -284,35 +286,56 @@ class TakeoffSim:
     def _record(
         self, st: State, lever: float, cmd_el: float, cmd_rud: float, cmd_steer: float, brake: float
     ) -> None:
-        s = self.series
-        s["t_s"].append(st.t_s - self.t0_s)
-        s["x_m"].append(st.x_m)
-        s["y_m"].append(st.y_m)
-        s["h_cg_m"].append(st.h_cg_m)
-        s["h_low_m"].append(st.h_low_m)
-        s["tas_mps"].append(st.tas_mps)
-        s["cas_mps"].append(st.cas_mps)
-        s["gs_mps"].append(st.gs_mps)
-        s["climb_mps"].append(st.climb_mps)
-        s["energy_height_m"].append(st.h_cg_m + st.tas_mps**2 / (2.0 * G0_MPS2))
-        s["nx"].append(st.nx)
-        s["nx_pilot_body"].append(st.nx_pilot)
-        s["theta_deg"].append(math.degrees(st.theta_rad))
-        s["phi_deg"].append(math.degrees(st.phi_rad))
-        s["psi_err_deg"].append(math.degrees(st.psi_err_rad))
-        s["alpha_deg"].append(math.degrees(st.alpha_rad))
-        s["nz"].append(st.nz)
-        s["thrust_total_n"].append(sum(st.thrust_n))
-        s["drag_n"].append(st.drag_n)
-        s["lift_n"].append(st.lift_n)
-        s["lever"].append(lever)
-        s["elevator_cmd"].append(cmd_el)
-        s["rudder_cmd"].append(cmd_rud)
-        s["steer_cmd"].append(cmd_steer)
-        s["brake_cmd"].append(brake)
-        s["wow_main"].append(1.0 if st.wow_main else 0.0)
-        s["gear_pos"].append(st.gear_pos)
-        s["phase"].append(float(PHASE_CODES[self.pilot.phase]))
+        deg = 57.29577951308232
+        self._rows.append(
+            (
+                st.t_s - self.t0_s,
+                st.x_m,
+                st.y_m,
+                st.h_cg_m,
+                st.h_low_m,
+                st.tas_mps,
+                st.cas_mps,
+                st.gs_mps,
+                st.climb_mps,
+                st.h_cg_m + st.tas_mps * st.tas_mps / (2.0 * G0_MPS2),
+                st.nx,
+                st.nx_pilot,
+                st.theta_rad * deg,
+                st.phi_rad * deg,
+                st.psi_err_rad * deg,
+                st.alpha_rad * deg,
+                st.nz,
+                sum(st.thrust_n),
+                st.drag_n,
+                st.lift_n,
+                lever,
+                cmd_el,
+                cmd_rud,
+                cmd_steer,
+                brake,
+                1.0 if st.wow_main else 0.0,
+                st.gear_pos,
+                float(PHASE_CODES[self.pilot.phase]),
+            )
+        )
+
+    @property
+    def series(self) -> dict[str, np.ndarray]:
+        """The recorded time series so far, one array per column of SERIES_COLUMNS (SI)."""
+        if self._series_cache is None or self._series_cache[0] != len(self._rows):
+            arr = np.asarray(self._rows, dtype=float).reshape(-1, len(SERIES_COLUMNS))
+            self._series_cache = (
+                len(self._rows),
+                {k: arr[:, i] for i, k in enumerate(SERIES_COLUMNS)},
+            )
+        return self._series_cache[1]
+
+    def latest(self) -> dict[str, float]:
+        """The last recorded sample as a column -> value dict (for live displays)."""
+        if not self._rows:
+            return {}
+        return dict(zip(SERIES_COLUMNS, self._rows[-1], strict=True))
 
     def _failure_due(self, st: State) -> bool:
         f = self.sc.failure
@@ -471,6 +494,7 @@ class TakeoffSim:
         t_wall = time.perf_counter()
         p = self.pilot
         run = m.fdm.run
+        cas_kts = m.cas_kts_getter
         for _ in range(control_steps):
             if self.done:
                 break
@@ -504,11 +528,17 @@ class TakeoffSim:
                     cmd.brake,
                 )
             self._k += 1
+            # Between control steps the model runs alone; on the roll, the automation is
+            # woken at the model step where VR is reached, so rotation does not wait for the
+            # next control tick (rotation timing independent of the control rate).
+            wake_kts = self._vr_kts if p.phase == Phase.ROLL else None
             for _ in range(every):
                 if not run():
                     self._finish("diverged", "JSBSim stopped")
                     break
-            self.steps += every
+                self.steps += 1
+                if wake_kts is not None and cas_kts() >= wake_kts:
+                    break
         self.wall_time_s += time.perf_counter() - t_wall
         return not self.done
 
@@ -584,7 +614,7 @@ class TakeoffSim:
         """Summary and time series as arrays."""
         return TakeoffResult(
             summary=self.summary(),
-            series={k: np.asarray(v, dtype=float) for k, v in self.series.items()},
+            series=dict(self.series),
         )
 
 

@@ -203,3 +203,14 @@ def test_same_scenario_same_summary() -> None:
     a.pop("wall_time_s")
     b.pop("wall_time_s")
     assert a == b
+
+
+def test_results_do_not_depend_on_the_automation_rate() -> None:
+    """The automation and recording run at 15 Hz against the model's 120 Hz: same results."""
+    fast = run(**NOMINAL, sim__control_every=1, sim__record_every=1)
+    slow = run(**NOMINAL)
+    assert slow["x_v1_m"] == pytest.approx(fast["x_v1_m"], abs=0.5)
+    assert slow["x_vr_m"] == pytest.approx(fast["x_vr_m"], abs=0.5)
+    assert slow["x_liftoff_m"] == pytest.approx(fast["x_liftoff_m"], abs=10.0)
+    assert slow["x_35ft_m"] == pytest.approx(fast["x_35ft_m"], abs=10.0)
+    assert slow["x_energy_m"] == pytest.approx(fast["x_energy_m"], abs=3.0)
