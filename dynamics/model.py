@@ -350,6 +350,12 @@ class FlightModel:
         fdm["inertia/pointmass-weight-lbs[0]"] = max(w_f, 0.0) / LB_KG
         fdm["inertia/pointmass-weight-lbs[1]"] = max(w_a, 0.0) / LB_KG
 
+    def set_existing(self, name: str, value: float) -> None:
+        """Set a JSBSim property that must already exist (a typo must not create a dead node)."""
+        if not self._pm_has(name):
+            raise KeyError(f"JSBSim property {name!r} does not exist for {self.type.name}")
+        self.fdm[name] = value
+
     def _pm_has(self, name: str) -> bool:
         return self.fdm.get_property_manager().hasNode(name)
 
@@ -361,26 +367,22 @@ class FlightModel:
         self, isa_dev_c: float, qnh_pa: float, wind_north_mps: float, wind_east_mps: float
     ) -> None:
         """Temperature deviation, sea-level pressure (QNH) and a constant wind."""
-        fdm = self.fdm
-        fdm["atmosphere/delta-T"] = isa_dev_c * 1.8
-        fdm["atmosphere/P-sl-psf"] = qnh_pa / PSF_PA
-        fdm["atmosphere/wind-north-fps"] = wind_north_mps / FT_M
-        fdm["atmosphere/wind-east-fps"] = wind_east_mps / FT_M
+        self.set_existing("atmosphere/delta-T", isa_dev_c * 1.8)
+        self.set_existing("atmosphere/P-sl-psf", qnh_pa / PSF_PA)
+        self.set_existing("atmosphere/wind-north-fps", wind_north_mps / FT_M)
+        self.set_existing("atmosphere/wind-east-fps", wind_east_mps / FT_M)
 
     def set_turbulence(self, level: str, wind_at_20ft_mps: float, seed: int) -> None:
         """MIL-F-8785C turbulence of a severity (none/light/moderate/severe), seeded."""
-        fdm = self.fdm
-        fdm["atmosphere/randomseed"] = float(seed)
+        self.set_existing("atmosphere/randomseed", float(seed))
         if level == "none":
-            fdm["atmosphere/turb-type"] = 0
+            self.set_existing("atmosphere/turb-type", 0)
             return
-        fdm["atmosphere/turb-type"] = 3  # ttMilspec
-        fdm["atmosphere/turbulence/milspec/windspeed_at_20ft_fps"] = (
-            max(wind_at_20ft_mps, 2.0) / FT_M
-        )
-        fdm["atmosphere/turbulence/milspec/severity"] = {"light": 3, "moderate": 4, "severe": 6}[
-            level
-        ]
+        self.set_existing("atmosphere/turb-type", 3)  # ttMilspec
+        w20 = max(wind_at_20ft_mps, 2.0) / FT_M
+        self.set_existing("atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps", w20)
+        sev = {"light": 3, "moderate": 4, "severe": 6}[level]
+        self.set_existing("atmosphere/turbulence/milspec/severity", sev)
 
     def set_surface(self, rolling_mu: float, braking_mu: float) -> None:
         """Rolling and maximum braking friction coefficients of the wheels on this surface."""

@@ -214,3 +214,45 @@ def test_results_do_not_depend_on_the_automation_rate() -> None:
     assert slow["x_liftoff_m"] == pytest.approx(fast["x_liftoff_m"], abs=10.0)
     assert slow["x_35ft_m"] == pytest.approx(fast["x_35ft_m"], abs=10.0)
     assert slow["x_energy_m"] == pytest.approx(fast["x_energy_m"], abs=3.0)
+
+
+def test_runway_heading_changes_nothing_in_still_air() -> None:
+    """The runway frame is handled right: a heading of 137 deg flies the same takeoff."""
+    a = run(**NOMINAL)
+    b = run(**NOMINAL, airfield__runway_heading_deg=137.0)
+    assert b["x_35ft_m"] == pytest.approx(a["x_35ft_m"], abs=1.0)
+    assert b["max_lateral_deviation_ground_m"] < 0.5
+
+
+def test_headwind_is_relative_to_the_runway() -> None:
+    """A wind from the runway heading is a headwind whatever the heading."""
+    s = run(
+        **NOMINAL,
+        airfield__runway_heading_deg=250.0,
+        weather__wind_speed_mps=8.0,
+        weather__wind_from_deg=250.0,
+    )
+    assert s["headwind_mps"] == pytest.approx(8.0, abs=1e-3)
+    assert s["crosswind_mps"] == pytest.approx(0.0, abs=1e-3)
+    assert s["x_35ft_m"] < run(**NOMINAL)["x_35ft_m"] - 50.0
+
+
+def test_turbulence_seed_changes_the_run() -> None:
+    """Another turbulence seed gives another (still completed) takeoff."""
+    kw = {**NOMINAL, "weather__turbulence": "moderate", "weather__wind_speed_mps": 8.0}
+    a, b = run(**kw, weather__turbulence_seed=1), run(**kw, weather__turbulence_seed=2)
+    assert a["outcome"] == b["outcome"] == "cleared"
+    assert a["x_liftoff_m"] != b["x_liftoff_m"]
+
+
+def test_short_asda_turns_a_stop_into_an_overrun() -> None:
+    """The same rejected takeoff stops within a long ASDA and overruns a short one."""
+    rej = {"reject__enabled": True, "reject__trigger": "speed", "reject__at_speed_kmh": 220.0}
+    long_ = run(**NOMINAL, **rej)
+    x_stop = next(e["x_m"] for e in long_["events"] if e["name"] == "stopped")
+    short = run(
+        **NOMINAL, **rej, airfield__runway_length_m=1000.0 + 0.0 * x_stop, airfield__asda_m=None
+    )
+    assert long_["outcome"] == "rejected_stopped"
+    assert x_stop > 1000.0
+    assert short["outcome"] == "rejected_overrun"
