@@ -177,7 +177,7 @@ def make_parser() -> argparse.ArgumentParser:
     b = sub.add_parser("bench", help="benchmark against the bare JSBSim loop")
     b.add_argument("scenario", nargs="?", default="table1_090t_comfortable")
     b.add_argument("--set", action="append", metavar="KEY=VALUE")
-    b.add_argument("--repeats", type=int, default=7)
+    b.add_argument("--repeats", type=int, default=11)
     b.add_argument("--json", action="store_true")
     b.set_defaults(func=cmd_bench)
     return ap
