@@ -56,12 +56,17 @@ def cmd_run(args: argparse.Namespace) -> int:
     """Run one takeoff headless and print its summary."""
     from app.output import OutputError, check_out_path, write_series
     from app.provenance import code_version
+    from app.runner import assess, monitor_config
     from dynamics.takeoff import TakeoffSim
 
     try:
         sc = build_scenario(args.scenario, args.set or [])
         if args.out:
             check_out_path(Path(args.out))
+        from predictors.correction import full_coefficients
+
+        cfg = monitor_config(sc)
+        full_coefficients(cfg.correction, cfg.coefficients)
         sim = TakeoffSim(sc)
     except ScenarioError as exc:
         return _bad_input(exc.problems)
@@ -69,7 +74,8 @@ def cmd_run(args: argparse.Namespace) -> int:
         return _bad_input([str(exc)])
     except ValueError as exc:  # e.g. a CG the loading cannot reach
         return _bad_input([str(exc)])
-    res = sim.run()
+    sim.run()
+    res = assess(sim)
     summary = res.summary
     summary["code_version"] = code_version()
     summary["seed"] = sc.sim.seed
@@ -110,6 +116,10 @@ def format_summary(s: dict[str, Any]) -> str:
         f"X_V1 {d('x_v1_m')}  X_VR {d('x_vr_m')}  lift-off {d('x_liftoff_m')} at {sp('v_liftoff_mps')}",
         f"35 ft at {d('x_35ft_m')}  obstacle at {d('x_obstacle_m')} cleared by {d('obstacle_clearance_m')}",
         f"energy point (truth) {d('x_energy_m')}  min speed after 35 ft {sp('min_speed_after_35ft_mps')}",
+        f"monitor ({s.get('correction')}): X_TVV {d('x_tvv_m')}"
+        + (" (possible from the start)" if s.get("possible_from_start") else "")
+        + f"  true decision point {d('x_dp_true_m')}  error {d('tvv_error_m')}"
+        + f"  lead {d('lead_m')} (true {d('lead_true_m')})  reserve at X_TVV {d('runway_reserve_m')}",
         f"sim {s['sim_time_s']:.1f} s in {s['wall_time_s']:.2f} s wall, {s['steps']} steps",
     ]
     return "\n".join(lines)
@@ -154,6 +164,97 @@ def cmd_bench(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _scenarios(refs: list[str], overrides: list[str]) -> list[Scenario]:
+    out = []
+    for ref in refs:
+        p = Path(ref)
+        files = sorted(p.glob("*.toml")) if p.is_dir() else [resolve_scenario_path(ref)]
+        for f in files:
+            data = load_scenario_dict(f)
+            data.pop("expect", None)
+            out.append(scenario_from_dict(apply_overrides(data, overrides)))
+    return out
+
+
+def cmd_calibrate(args: argparse.Namespace) -> int:
+    """Fit the corrections on runs, report fit and held-out errors, optionally store them."""
+    from app.calibrate import KINDS_ALL, calibrate
+    from app.defaults import write_prediction_defaults
+
+    try:
+        fit_sc = _scenarios(args.scenarios, args.set or [])
+        hold_sc = _scenarios(args.holdout or [], args.set or [])
+    except ScenarioError as exc:
+        return _bad_input(exc.problems)
+    kinds = KINDS_ALL if args.correction == "all" else [args.correction]
+    groups = calibrate(fit_sc, hold_sc, kinds, workers=args.workers)
+    if args.write:
+        for g in groups:
+            best = next(c for c in g["corrections"] if c["correction"] == g["best"])
+            note = (
+                f"fitted on {len(g['runs'])} runs; held-out ({best['held_out_kind']}) "
+                f"rms {best['held_out']['rms_m']} m, max {best['held_out']['max_abs_m']} m"
+            )
+            write_prediction_defaults(
+                g["aircraft"], g["style"], g["best"], g["best_coefficients"], note
+            )
+    if args.json:
+        print(
+            json.dumps([{k: v for k, v in g.items() if k != "best_coefficients"} for g in groups])
+        )
+        return EXIT_OK
+    for g in groups:
+        print(
+            f"{g['aircraft']} / {g['style']}: {len(g['runs'])} fitting runs, held out: {g['held_out_runs'] or 'leave-one-out'}"
+        )
+        print(
+            f"  {'correction':10s} {'before rms':>10s} {'fit rms':>9s} {'fit max':>9s} {'held rms':>9s} {'held max':>9s}  coefficients"
+        )
+        for c in g["corrections"]:
+            f, h, b = c["fit"], c["held_out"], c["before_defaults"]
+            print(
+                f"  {c['correction']:10s} {b['rms_m']!s:>10s} {f['rms_m']!s:>9s} {f['max_abs_m']!s:>9s} "
+                f"{h['rms_m']!s:>9s} {h['max_abs_m']!s:>9s}  {c['coefficients']}"
+            )
+        print(
+            f"  best on held-out runs: {g['best']}"
+            + ("  (written to the defaults file)" if args.write else "")
+        )
+    return EXIT_OK
+
+
+def cmd_table1(args: argparse.Namespace) -> int:
+    """Rerun the paper's Table 1 on our model."""
+    from app.calibrate import table1
+
+    refs = [f"table1_{m:03d}t_{s}" for m in (70, 90, 105) for s in ("comfortable", "energetic")]
+    try:
+        scs = _scenarios(refs, args.set or [])
+    except ScenarioError as exc:
+        return _bad_input(exc.problems)
+    rows = table1(scs)
+    if args.json:
+        print(json.dumps(rows))
+        return EXIT_OK
+    f = lambda v: "-" if v is None else f"{v:8.1f}"  # noqa: E731
+    print(
+        "Paper's Table 1 on our model (obstacle 100 m at 1000 m past the end of an assumed 3000 m runway)"
+    )
+    print(
+        f"{'mass':>5s} {'style':12s} {'X_V1':>8s} {'X_TVV':>8s} {'X_dp true':>9s} {'lead':>8s} {'lead true':>9s} {'error':>8s} |"
+        f" {'paper X_V1':>10s} {'X_TVV':>8s} {'lead':>8s} {'error':>7s}"
+    )
+    for r in rows:
+        p = r["paper"] or {}
+        note = " (possible from the start: not scored)" if r["truth_possible_from_start"] else ""
+        print(
+            f"{r['mass_t']:5d} {r['style']:12s} {f(r['x_v1_m'])} {f(r['x_tvv_m'])} {f(r['x_dp_true_m']):>9s} "
+            f"{f(r['lead_m'])} {f(r['lead_true_m']):>9s} {f(r['error_m'])} | {f(p.get('x_v1_m')):>10s} "
+            f"{f(p.get('x_tvv_m'))} {f(p.get('lead_m'))} {f(p.get('error_m')):>7s}{note}"
+        )
+    return EXIT_OK
+
+
 def make_parser() -> argparse.ArgumentParser:
     """The argument parser of `python -m app`."""
     ap = argparse.ArgumentParser(prog="python -m app", description="Takeoff test stand")
@@ -180,6 +281,23 @@ def make_parser() -> argparse.ArgumentParser:
     b.add_argument("--repeats", type=int, default=11)
     b.add_argument("--json", action="store_true")
     b.set_defaults(func=cmd_bench)
+    c = sub.add_parser("calibrate", help="fit the prediction corrections on runs")
+    c.add_argument("scenarios", nargs="+", help="scenario files, names or folders to fit on")
+    c.add_argument("--holdout", nargs="+", help="scenarios to score on (default: leave one out)")
+    c.add_argument(
+        "--correction", default="all", choices=["all", "raw", "printed", "fixed", "energy"]
+    )
+    c.add_argument("--set", action="append", metavar="KEY=VALUE")
+    c.add_argument("--workers", type=int, default=None)
+    c.add_argument(
+        "--write", action="store_true", help="store the best on held-out runs as the defaults"
+    )
+    c.add_argument("--json", action="store_true")
+    c.set_defaults(func=cmd_calibrate)
+    t = sub.add_parser("table1", help="the paper's Table 1 on our model")
+    t.add_argument("--set", action="append", metavar="KEY=VALUE")
+    t.add_argument("--json", action="store_true")
+    t.set_defaults(func=cmd_table1)
     return ap
 
 

@@ -217,6 +217,32 @@ class Reject(_Strict):
         return self
 
 
+class PredictionSettings(_Strict):
+    """The takeoff monitor: correction, filter, event persistence, accelerometer."""
+
+    correction: Literal["raw", "printed", "fixed", "energy"] | None = Field(
+        default=None, description="correction of the raw prediction (None: the defaults file)"
+    )
+    coefficients: dict[str, float] = Field(
+        default_factory=dict, description="correction coefficients; override the defaults file"
+    )
+    filter_tau_s: Annotated[
+        float, Field(ge=0.0, le=5.0, description="n_x low-pass time constant, s")
+    ] = 0.5
+    persistence_s: Annotated[
+        float, Field(ge=0.0, le=5.0, description="D <= 0 must hold this long for X_TVV, s")
+    ] = 0.5
+    sensor: Literal["ideal", "mems"] = "ideal"
+    sensor_bias_mg: Annotated[
+        float | None,
+        Field(ge=0.0, le=50.0, description="accelerometer bias sigma (drawn per run), mg"),
+    ] = None
+    sensor_noise_mg: Annotated[
+        float | None,
+        Field(ge=0.0, le=50.0, description="accelerometer white noise sigma per sample, mg"),
+    ] = None
+
+
 class Sim(_Strict):
     """Simulation settings."""
 
@@ -260,6 +286,7 @@ class Scenario(_Strict):
     procedure: Procedure = Field(default_factory=Procedure)
     failure: Failure = Field(default_factory=Failure)
     reject: Reject = Field(default_factory=Reject)
+    prediction: PredictionSettings = Field(default_factory=PredictionSettings)
     sim: Sim = Field(default_factory=Sim)
 
     @field_validator("aircraft", mode="before")

@@ -247,7 +247,7 @@ def test_parquet_columns_and_provenance(
     # same scenario, deterministic run: the same numbers in both files
     pq_data = np.column_stack([table.column(c).to_numpy() for c in cols])
     assert pq_data.shape == data.shape
-    assert np.array_equal(pq_data, data)
+    assert np.array_equal(pq_data, data, equal_nan=True)
 
 
 # --- schema and --set --------------------------------------------------------------------------

@@ -1,0 +1,90 @@
+"""The defaults file (app/defaults.toml): coefficients per aircraft and procedure."""
+
+from __future__ import annotations
+
+import os
+import tempfile
+import tomllib
+from pathlib import Path
+from typing import Any
+
+DEFAULTS_PATH = Path(__file__).resolve().parent / "defaults.toml"
+
+
+def load_defaults(path: Path = DEFAULTS_PATH) -> dict[str, Any]:
+    """The whole defaults file as a dict (empty if missing)."""
+    if not path.exists():
+        return {}
+    return tomllib.loads(path.read_text(encoding="utf-8"))
+
+
+def prediction_defaults(aircraft: str, style: str, path: Path = DEFAULTS_PATH) -> dict[str, Any]:
+    """Correction and coefficients for an aircraft and procedure: most specific table wins."""
+    pred = load_defaults(path).get("prediction", {})
+    out: dict[str, Any] = {"coefficients": {}}
+    for key in ("default", aircraft, f"{aircraft}.{style}"):
+        node: Any = pred
+        for part in key.split("."):
+            node = node.get(part, {}) if isinstance(node, dict) else {}
+        if not isinstance(node, dict):
+            continue
+        if "correction" in node:
+            out["correction"] = node["correction"]
+        coef = node.get("coefficients", {})
+        if isinstance(coef, dict) and "correction" in node:
+            out["coefficients"] = dict(coef)  # coefficients belong to their correction
+        elif isinstance(coef, dict):
+            out["coefficients"].update(coef)
+    return out
+
+
+def _toml_value(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int | float):
+        return repr(float(v))
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    raise TypeError(f"cannot write {type(v).__name__} to TOML")
+
+
+def write_prediction_defaults(
+    aircraft: str,
+    style: str,
+    correction: str,
+    coefficients: dict[str, float],
+    note: str,
+    path: Path = DEFAULTS_PATH,
+) -> None:
+    """Store a calibrated correction for an aircraft and procedure (atomic rewrite, other tables kept)."""
+    data = load_defaults(path)
+    pred = data.setdefault("prediction", {})
+    ac = pred.setdefault(aircraft, {})
+    ac[style] = {"correction": correction, "coefficients": dict(coefficients), "note": note}
+    lines = [
+        "# The stand's defaults per aircraft and procedure: one source of truth.",
+        "# A scenario's own values override these. `python -m app calibrate --write` rewrites",
+        "# the [prediction.*] tables; other sections are kept as they are.",
+        "",
+    ]
+
+    def emit(prefix: str, table: dict[str, Any]) -> None:
+        scalars = {k: v for k, v in table.items() if not isinstance(v, dict)}
+        subs = {k: v for k, v in table.items() if isinstance(v, dict)}
+        if scalars or not subs:
+            lines.append(f"[{prefix}]")
+            for k, v in scalars.items():
+                lines.append(f"{k} = {_toml_value(v)}")
+            lines.append("")
+        for k, v in subs.items():
+            emit(f"{prefix}.{k}", v)
+
+    for top, table in data.items():
+        if isinstance(table, dict):
+            emit(top, table)
+    text = "\n".join(lines) + "\n"
+    tomllib.loads(text)  # never write what cannot be read back
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".defaults.", suffix=".tmp")
+    with os.fdopen(fd, "w", encoding="utf-8") as fh:
+        fh.write(text)
+    os.replace(tmp, path)

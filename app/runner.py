@@ -1,0 +1,164 @@
+"""One takeoff with its monitor: the simulation, the prediction and the truth, composed.
+
+Used by the command line, the Table-1 and calibration commands, campaigns and the tests:
+the physics (dynamics/) and the method (predictors/) meet only here.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from app.defaults import prediction_defaults
+from dynamics.atmosphere import GAMMA_AIR, R_AIR_JKGK, tas_from_cas_mps
+from dynamics.scenario import Scenario
+from dynamics.takeoff import TakeoffSim
+from predictors.correction import Constants
+from predictors.monitor import MonitorConfig, Prediction, predict_series
+from predictors.truth import Truth, rms, truth_from_run
+
+MEMS_BIAS_MG = 1.0
+"""A good MEMS accelerometer after calibration: bias sigma, mg (drawn once per run)."""
+MEMS_NOISE_MG = 2.0
+"""Per-sample noise at 15 Hz including runway vibration, mg."""
+
+
+@dataclass
+class RunResult:
+    """A finished takeoff with its monitor."""
+
+    summary: dict[str, Any]
+    series: dict[str, np.ndarray]
+    prediction: Prediction
+    truth: Truth
+    constants: Constants
+    config: MonitorConfig
+
+
+def monitor_config(sc: Scenario) -> MonitorConfig:
+    """The monitor settings of a scenario: its own values over the defaults file."""
+    d = prediction_defaults(sc.aircraft, sc.procedure.style)
+    p = sc.prediction
+    correction = p.correction or d.get("correction", "energy")
+    coef = dict(d.get("coefficients", {})) if correction == d.get("correction") else {}
+    coef.update(p.coefficients)
+    return MonitorConfig(correction, coef, p.filter_tau_s, p.persistence_s)
+
+
+def monitor_constants(sim: TakeoffSim) -> Constants:
+    """What the monitor knows before the roll: the card's speeds as TAS, the geometry."""
+    e = sim.env
+    tas = lambda v: tas_from_cas_mps(v, e.p_pa, e.t_k)  # noqa: E731
+    return Constants(
+        v1_tas_mps=tas(sim.speeds.v1_mps),
+        vr_tas_mps=tas(sim.speeds.vr_mps),
+        v2_tas_mps=tas(sim.speeds.v2_mps),
+        h_obs_m=sim.h_obs_m,
+        l_obs_m=sim.sc.obstacle.distance_m,
+        runway_length_m=sim.x_end_m,
+        sound_speed_mps=math.sqrt(GAMMA_AIR * R_AIR_JKGK * e.t_k),
+    )
+
+
+def measured_nx(sc: Scenario, nx_true: np.ndarray) -> np.ndarray:
+    """The accelerometer's n_x: ideal, or a MEMS unit with a per-run bias and white noise (seeded)."""
+    p = sc.prediction
+    if p.sensor == "ideal" and p.sensor_bias_mg is None and p.sensor_noise_mg is None:
+        return nx_true
+    bias_mg = (
+        p.sensor_bias_mg
+        if p.sensor_bias_mg is not None
+        else (MEMS_BIAS_MG if p.sensor == "mems" else 0.0)
+    )
+    noise_mg = (
+        p.sensor_noise_mg
+        if p.sensor_noise_mg is not None
+        else (MEMS_NOISE_MG if p.sensor == "mems" else 0.0)
+    )
+    rng = np.random.default_rng([sc.sim.seed, 0xACCE1])
+    bias = rng.normal(0.0, bias_mg * 1e-3)
+    return nx_true + bias + rng.normal(0.0, noise_mg * 1e-3, size=len(nx_true))
+
+
+def _r(v: float | None, n: int = 3) -> float | None:
+    return None if v is None or not math.isfinite(v) else round(float(v), n)
+
+
+def assess(sim: TakeoffSim) -> RunResult:
+    """Run the monitor over a finished simulation and score it against the truth."""
+    sc = sim.sc
+    res = sim.result()
+    s = res.summary
+    ser = res.series
+    c = monitor_constants(sim)
+    cfg = monitor_config(sc)
+    t_ts = next((e["t_s"] for e in s["events"] if e["name"] == "thrust_set"), math.inf)
+    nx_meas = measured_nx(sc, ser["nx"])
+    pred = predict_series(c, ser, nx_meas, t_ts, cfg)
+    truth = truth_from_run(s, c.l_obs_m)
+    x = ser["x_m"]
+    act = pred.active > 0.5
+    # V1 / VR distance errors: predicted minus the actual remaining ground distance
+    err_v1 = np.where(
+        act & (x < (truth.x_v1_m or -np.inf)),
+        pred.corr.d_v1_m - ((truth.x_v1_m or 0.0) - x),
+        np.nan,
+    )
+    err_vr = np.where(
+        act & (x < (truth.x_vr_m or -np.inf)),
+        pred.corr.d_vr_m - ((truth.x_vr_m or 0.0) - x),
+        np.nan,
+    )
+    err_dp = np.where(
+        act,
+        pred.x_dp_corr_m - (truth.x_dp_true_m if truth.x_dp_true_m is not None else np.nan),
+        np.nan,
+    )
+    i = pred.i_tvv
+    scored = (
+        truth.x_dp_true_m is not None and not truth.possible_from_start and pred.x_tvv_m is not None
+    )
+    tvv_err = pred.x_tvv_m - truth.x_dp_true_m if scored else None  # type: ignore[operator]
+    x_v1 = s.get("x_v1_m")
+    s.update(
+        {
+            "correction": cfg.correction,
+            "x_tvv_m": _r(pred.x_tvv_m),
+            "possible_from_start": pred.possible_from_start,
+            "x_dp_true_m": _r(truth.x_dp_true_m),
+            "truth_possible_from_start": truth.possible_from_start,
+            "tvv_error_m": _r(tvv_err),
+            "tvv_scored": scored,
+            "truth_note": truth.reason,
+            "lead_m": _r(x_v1 - pred.x_tvv_m)
+            if x_v1 is not None and pred.x_tvv_m is not None
+            else None,
+            "lead_true_m": _r(x_v1 - truth.x_dp_true_m)
+            if x_v1 is not None and truth.x_dp_true_m is not None
+            else None,
+            "runway_reserve_m": _r(float(pred.l_res_corr_m[i])) if i is not None else None,
+            "d_v1_error_at_tvv_m": _r(float(err_v1[i])) if i is not None else None,
+            "d_vr_error_at_tvv_m": _r(float(err_vr[i])) if i is not None else None,
+            "d_v1_error_rms_m": _r(rms(err_v1)),
+            "d_vr_error_rms_m": _r(rms(err_vr)),
+            "x_dp_error_rms_m": _r(rms(err_dp[act & (x <= (truth.x_dp_true_m or np.inf))])),
+        }
+    )
+    cols = dict(ser)
+    cols.update(pred.columns())
+    cols["nx_measured"] = nx_meas
+    cols["err_x_dp_m"] = err_dp
+    cols["err_d_v1_m"] = err_v1
+    cols["err_d_vr_m"] = err_vr
+    cols["dist_to_go_m"] = (truth.x_dp_true_m if truth.x_dp_true_m is not None else np.nan) - x
+    return RunResult(s, cols, pred, truth, c, cfg)
+
+
+def run_scenario(sc: Scenario) -> RunResult:
+    """Simulate a scenario headless and assess its monitor."""
+    sim = TakeoffSim(sc)
+    sim.run()
+    return assess(sim)

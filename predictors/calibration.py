@@ -1,0 +1,122 @@
+"""Fitting a correction's coefficients on recorded runs (scipy.optimize.least_squares).
+
+The objective is the prediction error up to the decision point: at every sample from
+V >= 15 m/s to the true decision point, the predicted decision point minus the true one,
+weighted towards the end (1 / (1 + distance to go / 300 m)), where the takeoff-possible
+call is made; plus, with weight 0.5, the V1 distance error before V1 (the paper's Fig. 2).
+The simulation of a run does not depend on the correction, so each run is simulated once
+and the optimiser only re-evaluates the monitor.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.optimize import least_squares
+
+from predictors.correction import DEFAULT_COEFFICIENTS, Constants, Samples, corrected_distances
+
+Arr = NDArray[np.float64]
+
+V_SCORE_MIN_MPS = 15.0
+"""Errors are counted from this speed on (before it the spool-up dominates)."""
+
+BOUNDS: dict[str, tuple[float, float]] = {
+    "k0": (0.0, 20.0),
+    "k1": (0.1, 5.0),
+    "l1": (-3.0, 1.0),
+    "l2": (-3.0, 5.0),
+    "beta": (-0.5, 0.5),
+    "delta": (-0.2, 0.3),
+    "mu": (0.0, 0.05),
+    "delta_t": (-0.3, 0.3),
+}
+"""Search box of each coefficient."""
+
+FIT_NAMES: dict[str, tuple[str, ...]] = {
+    "raw": (),
+    "printed": ("k0", "k1"),
+    "fixed": ("k0", "k1"),
+    "energy": ("l1", "l2", "beta", "delta", "delta_t"),
+}
+"""The coefficients each correction fits (the energy correction's mu stays the surface's)."""
+
+
+@dataclass
+class CalibrationRun:
+    """One recorded run, reduced to what the monitor needs."""
+
+    name: str
+    c: Constants
+    smp: Samples
+    t_thrust_set_s: float
+    x_dp_true_m: float | None
+    x_v1_true_m: float | None
+    possible_from_start: bool
+
+
+def residuals(kind: str, coef: dict[str, float], run: CalibrationRun) -> Arr:
+    """Weighted residuals of one run (m): decision point and V1 distance errors."""
+    d = corrected_distances(kind, run.c, run.smp, coef)
+    x = run.smp.x_m
+    act = (run.smp.t_s >= run.t_thrust_set_s) & (run.smp.v_tas_mps >= V_SCORE_MIN_MPS)
+    out = []
+    if run.x_dp_true_m is not None and not run.possible_from_start:
+        m = act & (x <= run.x_dp_true_m)
+        err = x[m] + d.s_m[m] - run.c.l_obs_m - run.x_dp_true_m
+        wgt = 1.0 / (1.0 + (run.x_dp_true_m - x[m]) / 300.0)
+        out.append(np.nan_to_num(err * wgt, nan=1e4, posinf=1e4, neginf=-1e4))
+    if run.x_v1_true_m is not None:
+        m = act & (x < run.x_v1_true_m)
+        err = d.d_v1_m[m] - (run.x_v1_true_m - x[m])
+        out.append(0.5 * np.nan_to_num(err, nan=1e4, posinf=1e4, neginf=-1e4))
+    if not out:
+        return np.zeros(0)
+    r = np.concatenate(out)
+    return r / math.sqrt(max(len(r), 1))  # each run counts the same whatever its length
+
+
+def fit(
+    kind: str, runs: list[CalibrationRun], start: dict[str, float] | None = None
+) -> dict[str, float]:
+    """Coefficients of a correction minimising the residuals over the runs."""
+    names = FIT_NAMES[kind]
+    base = {**DEFAULT_COEFFICIENTS[kind], **(start or {})}
+    if not names:
+        return dict(base)
+    x0 = np.array([base[n] for n in names])
+    lo = np.array([BOUNDS[n][0] for n in names])
+    hi = np.array([BOUNDS[n][1] for n in names])
+    x0 = np.clip(x0, lo + 1e-9, hi - 1e-9)
+
+    def fun(xv: Arr) -> Arr:
+        coef = {**base, **dict(zip(names, xv, strict=True))}
+        parts = [residuals(kind, coef, r) for r in runs]
+        return np.concatenate(parts) if parts else np.zeros(1)
+
+    sol = least_squares(fun, x0, bounds=(lo, hi), x_scale="jac", max_nfev=400)
+    return {**base, **{n: float(v) for n, v in zip(names, sol.x, strict=True)}}
+
+
+def tvv_error_m(
+    kind: str, coef: dict[str, float], run: CalibrationRun, persistence_s: float
+) -> float | None:
+    """The scored error X_TVV - X_dp_true of one run under a correction (None if not scored)."""
+    from predictors.monitor import TvvDetector
+
+    if run.x_dp_true_m is None or run.possible_from_start:
+        return None
+    d = corrected_distances(kind, run.c, run.smp, coef).s_m - run.c.l_obs_m
+    det = TvvDetector(persistence_s)
+    xp = dp = None
+    for i in range(len(d)):
+        if run.smp.t_s[i] < run.t_thrust_set_s:
+            continue
+        det.update(float(run.smp.t_s[i]), float(run.smp.x_m[i]), float(d[i]), xp, dp)
+        xp, dp = float(run.smp.x_m[i]), float(d[i])
+        if det.x_tvv_m is not None:
+            return det.x_tvv_m - run.x_dp_true_m
+    return None

@@ -1,0 +1,258 @@
+"""Corrections of the raw (constant-n_x) prediction, METHOD.md section 3.
+
+Every correction returns, per sample, the corrected ground distance to the energy point
+S (so D = S - L_obs) and the corrected ground distances to V1 and VR. They act where the
+method says a correction can act: on S for the decision point (a factor on D itself would
+never move its zero), on the whole distance for V1 and VR.
+
+- ``raw``: constant n_x (the paper's formula), no correction.
+- ``printed``: the paper's printed k = k1 sqrt(k0 V / V2) on S, D_V1, D_Vr. As printed k -> 0
+  at rest and only the product k1 sqrt(k0) is identifiable.
+- ``fixed``: the likely misprint fix k = k1 sqrt(k0 + V / V2).
+- ``energy`` (this project's): n_x is predicted along the rest of the roll from a physics
+  shape, n_x(V) = tau0 L(M) - mu - beta (V/V2)^2, with L(M) = 1 + l1 M + l2 M^2 the thrust
+  lapse, mu the rolling friction and beta the drag-minus-lift-relief group; (V/V2)^2 makes
+  it mass-free, since V2^2 is proportional to W/S. The thrust level tau0 = T0/W of this run is
+  solved at each sample from the measured (filtered, lag-compensated) n_x. The energy path
+  is integrated (Gauss-Legendre) over V to VR on the ground, then flown at
+  n_air = n_x(VR) - delta - delta_t tau0: delta the airborne drop (induced drag after
+  rotation, gear, the friction no longer there), delta_t tau0 the thrust lapse from VR to
+  the climb-out speed, proportional to the thrust level. The shape coefficients (l1, l2,
+  beta, delta, delta_t) are learnt by `app calibrate` on other runs; tau0 is never learnt,
+  so the correction carries no run's own future.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from predictors.energy import (
+    G0_MPS2,
+    NX_EPS,
+    air_path_to_energy_m,
+    ground_path_to_energy_m,
+    kinematic_ground_distance_m,
+)
+
+Arr = NDArray[np.float64]
+
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(16)
+
+CORRECTIONS = ("raw", "printed", "fixed", "energy")
+
+DEFAULT_COEFFICIENTS: dict[str, dict[str, float]] = {
+    "raw": {},
+    "printed": {"k0": 1.0, "k1": 1.0},
+    "fixed": {"k0": 0.0, "k1": 1.0},
+    "energy": {"l1": -1.2, "l2": 1.2, "beta": 0.05, "delta": 0.06, "delta_t": 0.0, "mu": 0.02},
+}
+"""Neutral starting values; the stand's defaults file holds the calibrated ones."""
+
+
+@dataclass(frozen=True)
+class Constants:
+    """What the predictor knows of this takeoff before the roll (SI, true airspeeds)."""
+
+    v1_tas_mps: float
+    vr_tas_mps: float
+    v2_tas_mps: float
+    h_obs_m: float
+    l_obs_m: float
+    runway_length_m: float
+    sound_speed_mps: float
+
+
+@dataclass
+class Samples:
+    """Measured inputs, one entry per sample (arrays of equal length)."""
+
+    t_s: Arr
+    x_m: Arr
+    h_m: Arr
+    v_tas_mps: Arr
+    vg_mps: Arr
+    nx_f: Arr  # filtered measured n_x
+    on_ground: Arr  # 1.0 on the wheels, 0.0 airborne
+    lag_s: float  # filter lag (time constant), s
+    clean: Arr | None = (
+        None  # 1.0 airborne with the gear up: the measured n_x is the climb-out rate
+    )
+
+    @property
+    def headwind_mps(self) -> Arr:
+        """Headwind estimate V - Vg (the along-runway wind component), m/s."""
+        return self.v_tas_mps - self.vg_mps
+
+
+@dataclass
+class Distances:
+    """Corrected ground distances per sample, m (inf: unreachable at the present rate)."""
+
+    s_m: Arr  # to the energy point
+    d_v1_m: Arr
+    d_vr_m: Arr
+
+
+def _k_factor(kind: str, coef: dict[str, float], v: Arr, v2: float) -> Arr:
+    k0, k1 = coef.get("k0", 1.0), coef.get("k1", 1.0)
+    r = np.maximum(v, 0.0) / v2
+    if kind == "printed":
+        return k1 * np.sqrt(np.maximum(k0 * r, 0.0))
+    return k1 * np.sqrt(np.maximum(k0 + r, 0.0))
+
+
+def raw_distances(c: Constants, smp: Samples) -> Distances:
+    """The paper's constant-n_x distances (ground, wind-converted)."""
+    w = smp.headwind_mps
+    n = smp.nx_f
+    v = smp.v_tas_mps
+    s = ground_path_to_energy_m(smp.h_m, v, n, c.h_obs_m, c.v2_tas_mps, w)
+    d_v1 = kinematic_ground_distance_m(c.v1_tas_mps, v, n, w)
+    d_vr = kinematic_ground_distance_m(c.vr_tas_mps, v, n, w)
+    return Distances(np.atleast_1d(s), np.atleast_1d(d_v1), np.atleast_1d(d_vr))
+
+
+def _lapse(coef: dict[str, float], v: Arr, a: float) -> Arr:
+    m = v / a
+    return 1.0 + coef["l1"] * m + coef["l2"] * m * m
+
+
+def _nx_model(coef: dict[str, float], tau0: Arr, u: Arr, c: Constants) -> Arr:
+    return (
+        tau0 * _lapse(coef, u, c.sound_speed_mps)
+        - coef["mu"]
+        - coef["beta"] * (u / c.v2_tas_mps) ** 2
+    )
+
+
+def _integrate(
+    coef: dict[str, float], tau0: Arr, v0: Arr, v1: float | Arr, w: Arr, c: Constants
+) -> tuple[Arr, Arr]:
+    """(air path, ground distance) to accelerate from v0 to v1 under the n_x model, m."""
+    v1a = np.broadcast_to(np.asarray(v1, dtype=float), v0.shape)
+    lo = np.minimum(v0, v1a)
+    span = np.maximum(v1a - v0, 0.0)
+    u = lo[:, None] + span[:, None] * (_GL_X[None, :] + 1.0) / 2.0
+    n = _nx_model(coef, tau0[:, None], u, c)
+    bad = np.any(n <= NX_EPS, axis=1) & (span > 0)
+    n = np.maximum(n, NX_EPS)
+    wts = _GL_W[None, :] * span[:, None] / 2.0
+    s_air = np.sum(wts * u / (G0_MPS2 * n), axis=1)
+    s_gnd = np.sum(wts * (u - w[:, None]) / (G0_MPS2 * n), axis=1)
+    s_air = np.where(bad, np.inf, s_air)
+    s_gnd = np.where(bad, np.inf, s_gnd)
+    return s_air, s_gnd
+
+
+def thrust_level(
+    coef: dict[str, float], c: Constants, smp: Samples
+) -> tuple[Arr, NDArray[np.bool_]]:
+    """(tau0 = T0/W solved per sample from the measured n_x, mask of samples where it is valid).
+
+    The filtered n_x describes the state one filter lag ago, so tau0 is solved at the speed
+    of then. It is valid on the ground below VR; from rotation on the n_x carries the
+    rotation and the air, and the last valid tau0 is held.
+    """
+    v = smp.v_tas_mps
+    n = smp.nx_f
+    g = smp.on_ground > 0.5
+    v_lag = np.where(g, np.maximum(v - smp.lag_s * G0_MPS2 * np.maximum(n, 0.0), 0.0), v)
+    lap = _lapse(coef, v_lag, c.sound_speed_mps)
+    tau0 = (n + coef["mu"] + coef["beta"] * (v_lag / c.v2_tas_mps) ** 2) / np.maximum(lap, 1e-3)
+    return tau0, g & (v < c.vr_tas_mps)
+
+
+def hold_last_valid(x: Arr, valid: NDArray[np.bool_]) -> Arr:
+    """Causal hold: each sample takes the latest valid value up to it (itself if valid)."""
+    idx = np.where(valid, np.arange(len(x)), -1)
+    idx = np.maximum.accumulate(idx)
+    return np.where(idx >= 0, x[np.maximum(idx, 0)], x)
+
+
+def energy_distances(
+    c: Constants, smp: Samples, coef: dict[str, float], tau0_held: Arr | None = None
+) -> Distances:
+    """This project's correction: integrate a physics-shaped n_x(V) over the rest of the path."""
+    v = smp.v_tas_mps
+    w = smp.headwind_mps
+    tau0, fresh = thrust_level(coef, c, smp)
+    tau0 = hold_last_valid(tau0, fresh) if tau0_held is None else tau0_held
+    vr = c.vr_tas_mps
+    before_vr = fresh
+    # ground part to VR (zero once past it), then the airborne part at n_air
+    _, gnd_to_vr = _integrate(coef, tau0, v, vr, w, c)
+    # airborne: the drop at rotation (induced drag, gear, friction gone) and the thrust lapse
+    # from VR to the climb-out speed, which is proportional to the thrust level
+    v_air = np.maximum(v, vr)
+    n_air = _nx_model(coef, tau0, v_air, c) - coef["delta"] - coef["delta_t"] * tau0
+    if smp.clean is not None:  # gear up in the air: the measured rate is the airborne one
+        n_air = np.where(smp.clean > 0.5, smp.nx_f, n_air)
+    e_req = c.h_obs_m + c.v2_tas_mps**2 / (2.0 * G0_MPS2)
+    e_now = smp.h_m + v * v / (2.0 * G0_MPS2)
+    e_from = np.where(before_vr, np.maximum(e_now, vr * vr / (2.0 * G0_MPS2)), e_now)
+    rem = e_req - e_from
+    wind_air = 1.0 - w / c.v2_tas_mps
+    with np.errstate(divide="ignore", invalid="ignore"):
+        air = np.where(
+            rem <= 0.0,
+            rem * wind_air / np.maximum(np.abs(n_air), 0.05),
+            np.where(n_air > NX_EPS, rem * wind_air / np.maximum(n_air, NX_EPS), np.inf),
+        )
+    s = np.where(before_vr, gnd_to_vr, 0.0) + air
+    _, d_v1 = _integrate(coef, tau0, v, c.v1_tas_mps, w, c)
+    _, d_vr = _integrate(coef, tau0, v, c.vr_tas_mps, w, c)
+    return Distances(s, d_v1, d_vr)
+
+
+def full_coefficients(kind: str, coef: dict[str, float] | None) -> dict[str, float]:
+    """A correction's coefficients, neutral defaults filled in; unknown names refused."""
+    if kind not in CORRECTIONS:
+        raise ValueError(f"correction {kind!r}; allowed: {', '.join(CORRECTIONS)}")
+    unknown = set(coef or {}) - set(DEFAULT_COEFFICIENTS[kind])
+    if unknown:
+        raise ValueError(
+            f"prediction.coefficients: {', '.join(sorted(unknown))} not a coefficient of {kind!r}; "
+            f"allowed: {', '.join(DEFAULT_COEFFICIENTS[kind]) or 'none'}"
+        )
+    return {**DEFAULT_COEFFICIENTS[kind], **(coef or {})}
+
+
+def corrected_distances(
+    kind: str,
+    c: Constants,
+    smp: Samples,
+    coef: dict[str, float] | None = None,
+    tau0_held: Arr | None = None,
+) -> Distances:
+    """Distances for a correction kind with its coefficients (defaults for missing ones)."""
+    co = full_coefficients(kind, coef)
+    if kind == "energy":
+        return energy_distances(c, smp, co, tau0_held)
+    raw = raw_distances(c, smp)
+    if kind == "raw":
+        return raw
+    k = _k_factor(kind, co, smp.v_tas_mps, c.v2_tas_mps)
+    return Distances(k * raw.s_m, k * raw.d_v1_m, k * raw.d_vr_m)
+
+
+def air_path_raw_m(c: Constants, smp: Samples) -> Arr:
+    """The paper's S as an air path (no wind conversion), m: for display beside the ground one."""
+    return np.asarray(
+        air_path_to_energy_m(smp.h_m, smp.v_tas_mps, smp.nx_f, c.h_obs_m, c.v2_tas_mps), dtype=float
+    )
+
+
+def coefficient_names(kind: str) -> list[str]:
+    """The tunable coefficients of a correction kind."""
+    return list(DEFAULT_COEFFICIENTS[kind])
+
+
+def describe(kind: str, coef: dict[str, Any]) -> str:
+    """One line: the correction and its coefficients."""
+    return kind + (
+        "" if not coef else " (" + ", ".join(f"{k}={v:.4g}" for k, v in coef.items()) + ")"
+    )

@@ -1,0 +1,292 @@
+"""The takeoff monitor: filtered n_x, the raw and corrected predictions, and the events.
+
+One set of formulas, two drivers: `predict_series` evaluates a whole recorded run at once
+(campaigns, calibration, tests); `StreamingPredictor` is fed sample by sample (the browser
+stand). Both use the same causal filter and event logic, and give the same numbers.
+
+Filtering of n_x: a first-order low-pass with time constant tau (default 0.5 s) against
+spool-up transients, gear bumps and turbulence. Its lag is accounted for in the `energy`
+correction (the thrust level is solved at the speed of one lag ago). The takeoff-possible
+event needs D <= 0 held for `persistence_s` (default 0.5 s); X_TVV is the coordinate where
+that run of samples began. n_x <= eps makes D infinite: never "possible" while decelerating.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from predictors.correction import (
+    Constants,
+    Distances,
+    Samples,
+    corrected_distances,
+    full_coefficients,
+    thrust_level,
+)
+
+Arr = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class MonitorConfig:
+    """How the monitor filters and which correction it applies."""
+
+    correction: str = "energy"
+    coefficients: dict[str, float] = field(default_factory=dict)
+    filter_tau_s: float = 0.5
+    persistence_s: float = 0.5
+
+
+def lowpass(x: Arr, t: Arr, tau_s: float, y0: float | None = None) -> Arr:
+    """First-order causal low-pass of x sampled at times t (exact for a piecewise-constant input)."""
+    y = np.empty_like(x)
+    prev = x[0] if y0 is None else y0
+    t_prev = t[0]
+    for i in range(len(x)):
+        a = 1.0 - math.exp(-(t[i] - t_prev) / tau_s) if tau_s > 0 else 1.0
+        prev = prev + a * (x[i] - prev)
+        y[i] = prev
+        t_prev = t[i]
+    return y
+
+
+class TvvDetector:
+    """The takeoff-possible event: D <= 0 held for a persistence time."""
+
+    def __init__(self, persistence_s: float) -> None:
+        self.persistence_s = persistence_s
+        self.run_start: tuple[float, float] | None = None  # (t, x) where D first went <= 0
+        self.x_tvv_m: float | None = None
+        self.t_tvv_s: float | None = None
+        self.possible_from_start = False
+        self._first = True
+        self._from_start = False
+
+    def update(
+        self, t_s: float, x_m: float, d_m: float, x_prev: float | None, d_prev: float | None
+    ) -> bool:
+        """Feed one sample (after thrust set); True when the event fires on this sample."""
+        first = self._first
+        self._first = False
+        if self.x_tvv_m is not None:
+            return False
+        if not d_m <= 0.0:  # also catches NaN and +inf
+            self.run_start = None
+            return False
+        if self.run_start is None:
+            x0 = x_m
+            if x_prev is not None and d_prev is not None and math.isfinite(d_prev) and d_prev > 0.0:
+                f = d_prev / (d_prev - d_m)  # D linear between samples: where it crossed zero
+                x0 = x_prev + f * (x_m - x_prev)
+            self.run_start = (t_s, x0)
+            self._from_start = first
+        if t_s - self.run_start[0] >= self.persistence_s - 1e-9:
+            self.t_tvv_s, self.x_tvv_m = self.run_start
+            self.possible_from_start = self._from_start
+            return True
+        return False
+
+
+@dataclass
+class Prediction:
+    """The monitor's output per sample (arrays) and its events."""
+
+    t_s: Arr
+    nx_f: Arr
+    raw: Distances
+    corr: Distances
+    d_raw_m: Arr
+    d_corr_m: Arr
+    x_dp_raw_m: Arr
+    x_dp_corr_m: Arr
+    l_res_raw_m: Arr
+    l_res_corr_m: Arr
+    xg_v1_m: Arr
+    xg_vr_m: Arr
+    active: Arr  # 1 from thrust set on
+    x_tvv_m: float | None
+    t_tvv_s: float | None
+    possible_from_start: bool
+    i_tvv: int | None
+
+    def columns(self) -> dict[str, Arr]:
+        """Time-series columns (SI) to record beside the run's own."""
+        return {
+            "nx_filtered": self.nx_f,
+            "s_raw_m": self.raw.s_m,
+            "s_corr_m": self.corr.s_m,
+            "d_raw_m": self.d_raw_m,
+            "d_corr_m": self.d_corr_m,
+            "x_dp_raw_m": self.x_dp_raw_m,
+            "x_dp_corr_m": self.x_dp_corr_m,
+            "l_res_raw_m": self.l_res_raw_m,
+            "l_res_corr_m": self.l_res_corr_m,
+            "d_v1_raw_m": self.raw.d_v1_m,
+            "d_v1_corr_m": self.corr.d_v1_m,
+            "d_vr_raw_m": self.raw.d_vr_m,
+            "d_vr_corr_m": self.corr.d_vr_m,
+            "xg_v1_m": self.xg_v1_m,
+            "xg_vr_m": self.xg_vr_m,
+            "monitor_active": self.active,
+        }
+
+
+def make_samples(series: dict[str, Arr], nx_measured: Arr, tau_s: float) -> Samples:
+    """Monitor inputs from a recorded series and the measured n_x."""
+    t = np.asarray(series["t_s"], dtype=float)
+    return Samples(
+        t_s=t,
+        x_m=np.asarray(series["x_m"], dtype=float),
+        h_m=np.asarray(series["h_cg_m"], dtype=float),
+        v_tas_mps=np.asarray(series["tas_mps"], dtype=float),
+        vg_mps=np.asarray(series["gs_mps"], dtype=float),
+        nx_f=lowpass(np.asarray(nx_measured, dtype=float), t, tau_s),
+        on_ground=np.asarray(series["wow_main"], dtype=float),
+        lag_s=tau_s,
+        clean=(
+            (np.asarray(series["wow_main"]) < 0.5) & (np.asarray(series["gear_pos"]) < 0.02)
+        ).astype(float),
+    )
+
+
+def predict_series(
+    c: Constants,
+    series: dict[str, Arr],
+    nx_measured: Arr,
+    t_thrust_set_s: float,
+    cfg: MonitorConfig,
+) -> Prediction:
+    """Evaluate the monitor over a whole recorded run."""
+    smp = make_samples(series, nx_measured, cfg.filter_tau_s)
+    return _evaluate(c, smp, t_thrust_set_s, cfg)
+
+
+def _evaluate(c: Constants, smp: Samples, t_thrust_set_s: float, cfg: MonitorConfig) -> Prediction:
+    raw = corrected_distances("raw", c, smp)
+    corr = corrected_distances(cfg.correction, c, smp, cfg.coefficients)
+    d_raw = raw.s_m - c.l_obs_m
+    d_corr = corr.s_m - c.l_obs_m
+    active = (smp.t_s >= t_thrust_set_s - 1e-9).astype(float)
+    det = TvvDetector(cfg.persistence_s)
+    i_tvv = None
+    xp = dp = None
+    for i in range(len(smp.t_s)):
+        if active[i] < 0.5:
+            continue
+        if det.update(float(smp.t_s[i]), float(smp.x_m[i]), float(d_corr[i]), xp, dp):
+            i_tvv = i
+        xp, dp = float(smp.x_m[i]), float(d_corr[i])
+    x = smp.x_m
+    return Prediction(
+        t_s=smp.t_s,
+        nx_f=smp.nx_f,
+        raw=raw,
+        corr=corr,
+        d_raw_m=d_raw,
+        d_corr_m=d_corr,
+        x_dp_raw_m=x + d_raw,
+        x_dp_corr_m=x + d_corr,
+        l_res_raw_m=c.runway_length_m - x - d_raw,
+        l_res_corr_m=c.runway_length_m - x - d_corr,
+        xg_v1_m=x + corr.d_v1_m,
+        xg_vr_m=x + corr.d_vr_m,
+        active=active,
+        x_tvv_m=det.x_tvv_m,
+        t_tvv_s=det.t_tvv_s,
+        possible_from_start=det.possible_from_start,
+        i_tvv=i_tvv,
+    )
+
+
+class StreamingPredictor:
+    """The monitor fed one sample at a time (the live indicator)."""
+
+    def __init__(self, c: Constants, cfg: MonitorConfig) -> None:
+        self.c = c
+        self.cfg = cfg
+        self._y: float | None = None
+        self._t_prev: float | None = None
+        self.t_thrust_set_s: float | None = None
+        self.detector = TvvDetector(cfg.persistence_s)
+        self._prev: tuple[float, float] | None = None
+        self._tau0: float | None = None
+        self._coef = full_coefficients(cfg.correction, cfg.coefficients)
+        self.last: dict[str, float] = {}
+
+    def thrust_set(self, t_s: float) -> None:
+        """Takeoff thrust is set: the monitor starts judging from this sample on."""
+        if self.t_thrust_set_s is None:
+            self.t_thrust_set_s = t_s
+
+    def update(
+        self,
+        t_s: float,
+        x_m: float,
+        h_m: float,
+        v_tas_mps: float,
+        vg_mps: float,
+        nx_measured: float,
+        on_ground: bool,
+    ) -> dict[str, float]:
+        """One sample in; the present predictions out (SI; inf where unreachable)."""
+        if self._y is None or self._t_prev is None:
+            self._y = nx_measured
+        else:
+            tau = self.cfg.filter_tau_s
+            a = 1.0 - math.exp(-(t_s - self._t_prev) / tau) if tau > 0 else 1.0
+            self._y = self._y + a * (nx_measured - self._y)
+        self._t_prev = t_s
+        one = lambda v: np.array([v], dtype=float)  # noqa: E731
+        smp = Samples(
+            one(t_s),
+            one(x_m),
+            one(h_m),
+            one(v_tas_mps),
+            one(vg_mps),
+            one(self._y),
+            one(1.0 if on_ground else 0.0),
+            self.cfg.filter_tau_s,
+        )
+        raw = corrected_distances("raw", self.c, smp)
+        held = None
+        if self.cfg.correction == "energy":
+            tau0, fresh = thrust_level(self._coef, self.c, smp)
+            if bool(fresh[0]) or self._tau0 is None:
+                self._tau0 = float(tau0[0])
+            held = np.array([self._tau0])
+        corr = corrected_distances(self.cfg.correction, self.c, smp, self._coef, held)
+        d_corr = float(corr.s_m[0] - self.c.l_obs_m)
+        active = self.t_thrust_set_s is not None and t_s >= self.t_thrust_set_s - 1e-9
+        if active:
+            xp, dp = self._prev if self._prev is not None else (None, None)
+            self.detector.update(t_s, x_m, d_corr, xp, dp)
+            self._prev = (x_m, d_corr)
+        d_raw = float(raw.s_m[0] - self.c.l_obs_m)
+        self.last = {
+            "t_s": t_s,
+            "nx_filtered": self._y,
+            "d_raw_m": d_raw,
+            "d_corr_m": d_corr,
+            "x_dp_corr_m": x_m + d_corr,
+            "l_res_corr_m": self.c.runway_length_m - x_m - d_corr,
+            "l_res_raw_m": self.c.runway_length_m - x_m - d_raw,
+            "d_v1_corr_m": float(corr.d_v1_m[0]),
+            "d_vr_corr_m": float(corr.d_vr_m[0]),
+            "xg_v1_m": x_m + float(corr.d_v1_m[0]),
+            "xg_vr_m": x_m + float(corr.d_vr_m[0]),
+            "possible": 1.0 if self.detector.x_tvv_m is not None else 0.0,
+        }
+        return self.last
+
+    def events(self) -> dict[str, Any]:
+        """The takeoff-possible event so far."""
+        return {
+            "x_tvv_m": self.detector.x_tvv_m,
+            "t_tvv_s": self.detector.t_tvv_s,
+            "possible_from_start": self.detector.possible_from_start,
+        }
