@@ -8,7 +8,7 @@ from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from typing import Any
 
-from app.runner import RunResult, monitor_config, run_scenario
+from app.runner import RunResult, active_time_s, monitor_config, run_scenario
 from dynamics.scenario import Scenario
 from predictors.calibration import CalibrationRun, fit, tvv_error_m
 from predictors.correction import CORRECTIONS, DEFAULT_COEFFICIENTS
@@ -28,8 +28,8 @@ PAPER_TABLE1 = [
 def to_calibration_run(r: RunResult) -> CalibrationRun:
     """The monitor's inputs of a finished run, for fitting."""
     s = r.summary
-    t_ts = next((e["t_s"] for e in s["events"] if e["name"] == "thrust_set"), math.inf)
-    smp = make_samples(r.series, r.series["nx_measured"], r.config.filter_tau_s)
+    t_ts = active_time_s(s)
+    smp = make_samples(r.series, r.series["nx_measured"], r.config.filter_tau_s, t_ts)
     return CalibrationRun(
         name=s["scenario"],
         c=r.constants,

@@ -83,6 +83,23 @@ def measured_nx(sc: Scenario, nx_true: np.ndarray) -> np.ndarray:
     return nx_true + bias + rng.normal(0.0, noise_mg * 1e-3, size=len(nx_true))
 
 
+BRAKE_RELEASE_SETTLE_S = 0.3
+"""After a brake release at takeoff thrust the wheels take a moment to roll free, s."""
+
+
+def active_time_s(summary: dict[str, Any]) -> float:
+    """When the monitor starts judging: takeoff thrust set with the brakes released, s.
+
+    For a rolling start that is the thrust-set moment; for a standing start (brakes held at
+    takeoff thrust) it is the brake release plus BRAKE_RELEASE_SETTLE_S.
+    """
+    ev = {e["name"]: e["t_s"] for e in summary["events"]}
+    if "thrust_set" not in ev:
+        return math.inf
+    t_ts, t_br = ev["thrust_set"], ev.get("brake_release", 0.0)
+    return t_ts if t_ts > t_br else t_br + BRAKE_RELEASE_SETTLE_S
+
+
 def _r(v: float | None, n: int = 3) -> float | None:
     return None if v is None or not math.isfinite(v) else round(float(v), n)
 
@@ -95,10 +112,12 @@ def assess(sim: TakeoffSim) -> RunResult:
     ser = res.series
     c = monitor_constants(sim)
     cfg = monitor_config(sc)
-    t_ts = next((e["t_s"] for e in s["events"] if e["name"] == "thrust_set"), math.inf)
+    t_act = active_time_s(s)
     nx_meas = measured_nx(sc, ser["nx"])
-    pred = predict_series(c, ser, nx_meas, t_ts, cfg)
-    truth = truth_from_run(s, c.l_obs_m)
+    pred = predict_series(c, ser, nx_meas, t_act, cfg)
+    i_act = int(np.searchsorted(ser["t_s"], t_act - 1e-9))
+    x_act = float(ser["x_m"][min(i_act, len(ser["x_m"]) - 1)]) if math.isfinite(t_act) else 0.0
+    truth = truth_from_run(s, c.l_obs_m, x_act)
     x = ser["x_m"]
     act = pred.active > 0.5
     # V1 / VR distance errors: predicted minus the actual remaining ground distance

@@ -310,16 +310,33 @@ class FlightModel:
 
     # --- set-up -----------------------------------------------------------------------------
     def set_mass_cg(self, gross_kg: float, cg_mac: float, fuel_kg: float | None = None) -> None:
-        """Load fuel and the two payload stations so that gross mass and CG come out as asked."""
+        """Load fuel and the two payload stations so that gross mass and CG come out as asked.
+
+        Light, the type's default fuel leaves too little payload to move the CG: the load
+        sheet then trades fuel for payload (down to 500 kg of fuel) before giving up.
+        """
+        at = self.type
+        fuel0 = at.fuel_kg if fuel_kg is None else fuel_kg
+        tries = [fuel0] if fuel_kg is not None else [fuel0, 0.5 * fuel0, 1000.0, 500.0]
+        err: ValueError | None = None
+        for fuel in tries:
+            try:
+                self._load(gross_kg, cg_mac, fuel)
+                return
+            except ValueError as exc:
+                err = err or exc
+        assert err is not None
+        raise err
+
+    def _load(self, gross_kg: float, cg_mac: float, fuel: float) -> None:
         at = self.type
         fdm = self.fdm
-        fuel = at.fuel_kg if fuel_kg is None else fuel_kg
         n_tanks = 0
         while self._pm_has(f"propulsion/tank[{n_tanks}]/contents-lbs"):
             n_tanks += 1
         for i in range(2):
             fdm[f"inertia/pointmass-weight-lbs[{i}]"] = 0.0
-        # spread fuel over the tanks in proportion to their capacity-ish (equal shares, capped)
+        # fuel in equal shares over the tanks
         empty_w_kg = fdm["inertia/empty-weight-lbs"] * LB_KG
         fuel = max(0.0, min(fuel, gross_kg - empty_w_kg - 500.0))
         share = fuel / max(n_tanks, 1)

@@ -142,6 +142,9 @@ class Procedure(_Strict):
     v1_kmh: Annotated[
         float | None, Field(ge=100.0, le=400.0, description="V1 override, km/h CAS")
     ] = None
+    v1_rule: Literal["balanced", "vr_minus_5kt"] = Field(
+        default="balanced", description="V1 from the balanced-field data card, or VR - 5 kt"
+    )
     vr_kmh: Annotated[
         float | None, Field(ge=100.0, le=400.0, description="VR override, km/h CAS")
     ] = None

@@ -20,7 +20,8 @@ from dynamics.environment import Environment
 from dynamics.model import FlightModel, State
 from dynamics.performance import lever_for_thrust_fraction, reduced_thrust_fraction, static_thrust_n
 from dynamics.pilot import Phase, Pilot, PilotSettings, climb_speed_mps
-from dynamics.scenario import Scenario
+from dynamics.datacard import DataCard, data_card
+from dynamics.scenario import Scenario, derive
 from dynamics.speeds import VSpeeds, takeoff_speeds
 from dynamics.units import FT_M, G0_MPS2, KMH_MPS, KT_MPS
 
@@ -106,8 +107,9 @@ class Observer:
 class TakeoffSim:
     """A takeoff in progress. Build it, call advance() until done, then summary()."""
 
-    def __init__(self, sc: Scenario) -> None:
+    def __init__(self, sc: Scenario, with_card: bool = True) -> None:
         self.sc = sc
+        self.stop_at: str | None = None  # "35ft": end the run there (data-card runs)
         self.at = aircraft_type(sc.aircraft)
         at = self.at
         self.env = Environment.from_scenario(sc)
@@ -133,6 +135,15 @@ class TakeoffSim:
         )
         self.model.set_surface(e.rolling_mu, e.braking_mu)
         self.speeds = self._speeds()
+        self.card: DataCard | None = None
+        p = sc.procedure
+        if with_card and p.v1_kmh is None and p.v1_rule == "balanced":
+            m_for = p.speeds_for_mass_kg or sc.mass.gross_kg
+            card_sc = sc if m_for == sc.mass.gross_kg else derive(sc, {"mass.gross_kg": m_for})
+            self.card = data_card(
+                card_sc, self.speeds.vr_mps, self.speeds.v2_mps, self.speeds.vmcg_mps
+            )
+            self.speeds = VSpeeds(**{**self.speeds.__dict__, "v1_mps": self.card.v1_mps})
         self.thrust_fraction = self._thrust_fraction()
         contacts = self.model.contacts
         noses = [contacts[i] for i in self.model.i_nose]
@@ -425,6 +436,9 @@ class TakeoffSim:
             self._crossing("35ft", st, st.h_low_m, pv.h_low_m, SCREEN_HEIGHT_M)
             if "35ft" in self._seen:
                 self.min_speed_after_35ft_mps = min(self.min_speed_after_35ft_mps or v, v)
+                if self.stop_at == "35ft":
+                    self._finish("cleared", "data-card run: stopped at 35 ft")
+                    return
             if st.wow_main and "35ft" in self._seen:
                 self._finish("diverged", "settled back onto the ground after 35 ft")
                 return
@@ -599,6 +613,7 @@ class TakeoffSim:
             "headwind_mps": r(e.headwind_mps),
             "crosswind_mps": r(e.crosswind_mps),
             "isa_dev_c": r(e.isa_dev_c),
+            "data_card": None if self.card is None else self.card.as_dict(),
             "events": [x.as_dict() for x in self.events],
             "sim_time_s": r(self.state.t_s - self.t0_s if self.state else 0.0, 4),
             "wall_time_s": round(self.wall_time_s, 4),

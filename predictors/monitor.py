@@ -136,16 +136,27 @@ class Prediction:
         }
 
 
-def make_samples(series: dict[str, Arr], nx_measured: Arr, tau_s: float) -> Samples:
-    """Monitor inputs from a recorded series and the measured n_x."""
+def make_samples(
+    series: dict[str, Arr], nx_measured: Arr, tau_s: float, t_active_s: float = -math.inf
+) -> Samples:
+    """Monitor inputs from a recorded series and the measured n_x.
+
+    The filter restarts from the measured value at t_active_s (takeoff thrust set with the
+    brakes released): the step of n_x at brake release is not a transient to smooth.
+    """
     t = np.asarray(series["t_s"], dtype=float)
+    nxm = np.asarray(nx_measured, dtype=float)
+    i0 = int(np.searchsorted(t, t_active_s - 1e-9)) if math.isfinite(t_active_s) else 0
+    nx_f = lowpass(nxm, t, tau_s)
+    if 0 < i0 < len(t):
+        nx_f[i0:] = lowpass(nxm[i0:], t[i0:], tau_s)
     return Samples(
         t_s=t,
         x_m=np.asarray(series["x_m"], dtype=float),
         h_m=np.asarray(series["h_cg_m"], dtype=float),
         v_tas_mps=np.asarray(series["tas_mps"], dtype=float),
         vg_mps=np.asarray(series["gs_mps"], dtype=float),
-        nx_f=lowpass(np.asarray(nx_measured, dtype=float), t, tau_s),
+        nx_f=nx_f,
         on_ground=np.asarray(series["wow_main"], dtype=float),
         lag_s=tau_s,
         clean=(
@@ -158,12 +169,12 @@ def predict_series(
     c: Constants,
     series: dict[str, Arr],
     nx_measured: Arr,
-    t_thrust_set_s: float,
+    t_active_s: float,
     cfg: MonitorConfig,
 ) -> Prediction:
-    """Evaluate the monitor over a whole recorded run."""
-    smp = make_samples(series, nx_measured, cfg.filter_tau_s)
-    return _evaluate(c, smp, t_thrust_set_s, cfg)
+    """Evaluate the monitor over a whole recorded run, judging from t_active_s on."""
+    smp = make_samples(series, nx_measured, cfg.filter_tau_s, t_active_s)
+    return _evaluate(c, smp, t_active_s, cfg)
 
 
 def _evaluate(c: Constants, smp: Samples, t_thrust_set_s: float, cfg: MonitorConfig) -> Prediction:
@@ -219,9 +230,13 @@ class StreamingPredictor:
         self.last: dict[str, float] = {}
 
     def thrust_set(self, t_s: float) -> None:
-        """Takeoff thrust is set: the monitor starts judging from this sample on."""
+        """Takeoff thrust is set with the brakes released: the monitor judges from here on.
+
+        The filter restarts from the next measured value, as the batch driver does.
+        """
         if self.t_thrust_set_s is None:
             self.t_thrust_set_s = t_s
+            self._y = None
 
     def update(
         self,

@@ -40,10 +40,14 @@ def energy_point_m(x_m: Arr, h_m: Arr, v_tas_mps: Arr, e_req_m: float) -> float 
     return float(x_m[i - 1] + f * (x_m[i] - x_m[i - 1]))
 
 
-def truth_from_run(summary: dict[str, Any], l_obs_m: float) -> Truth:
-    """The truth of a finished run, from its summary (events are interpolated there)."""
+def truth_from_run(summary: dict[str, Any], l_obs_m: float, x_active_m: float = 0.0) -> Truth:
+    """The truth of a finished run, from its summary (events are interpolated there).
+
+    x_active_m is where the monitor starts judging (thrust set, brakes released): a true
+    decision point before it is "possible from the start" and is not scored.
+    """
     ev = {e["name"]: e for e in summary["events"]}
-    x_ts = ev["thrust_set"]["x_m"] if "thrust_set" in ev else 0.0
+    x_ts = x_active_m if "thrust_set" in ev else 0.0
     xe = summary.get("x_energy_m")
     if xe is None:
         reason = f"energy never reached ({summary.get('outcome')})"

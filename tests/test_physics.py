@@ -141,8 +141,12 @@ def test_liftoff_speed_over_vr(mass_kg: float, style: str) -> None:
 
 
 def test_cs25_113_takeoff_distance_near_published_1800m() -> None:
-    """CS 25.113 takeoff distance at 103 t, ISA SL, dry within 10 % of the published 1800 m."""
-    fl = field_length(scenario(mass__gross_kg=103_000.0))
+    """CS 25.113 takeoff distance at 103 t, ISA SL, dry within 10 % of the published 1800 m.
+
+    With V1 = VR - 5 kt (the rule the criterion was set with). The balanced-field V1 of the
+    data card is higher and gives a shorter distance (see the data-card test).
+    """
+    fl = field_length(scenario(mass__gross_kg=103_000.0), v1_rule="vr_minus_5kt")
     assert fl.takeoff_distance_m is not None
     assert fl.takeoff_distance_m == pytest.approx(1800.0, rel=0.10)
 
@@ -209,7 +213,9 @@ def test_results_do_not_depend_on_the_automation_rate() -> None:
     """The automation and recording run at 15 Hz against the model's 120 Hz: same results."""
     fast = run(**NOMINAL, sim__control_every=1, sim__record_every=1)
     slow = run(**NOMINAL)
-    assert slow["x_v1_m"] == pytest.approx(fast["x_v1_m"], abs=0.5)
+    # V1 comes from the data card, itself flown at the scenario's rate: a few tenths of km/h
+    assert slow["v1_mps"] == pytest.approx(fast["v1_mps"], abs=0.3)
+    assert slow["x_v1_m"] == pytest.approx(fast["x_v1_m"], abs=5.0)
     assert slow["x_vr_m"] == pytest.approx(fast["x_vr_m"], abs=0.5)
     assert slow["x_liftoff_m"] == pytest.approx(fast["x_liftoff_m"], abs=10.0)
     assert slow["x_35ft_m"] == pytest.approx(fast["x_35ft_m"], abs=10.0)
