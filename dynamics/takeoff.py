@@ -16,11 +16,11 @@ import numpy as np
 
 from dynamics.atmosphere import tas_from_cas_mps
 from dynamics.catalog import aircraft_type
+from dynamics.datacard import DataCard, data_card
 from dynamics.environment import Environment
 from dynamics.model import FlightModel, State
 from dynamics.performance import lever_for_thrust_fraction, reduced_thrust_fraction, static_thrust_n
 from dynamics.pilot import Phase, Pilot, PilotSettings, climb_speed_mps
-from dynamics.datacard import DataCard, data_card
 from dynamics.scenario import Scenario, derive
 from dynamics.speeds import VSpeeds, takeoff_speeds
 from dynamics.units import FT_M, G0_MPS2, KMH_MPS, KT_MPS
