@@ -117,7 +117,7 @@ def assess(sim: TakeoffSim) -> RunResult:
     pred = predict_series(c, ser, nx_meas, t_act, cfg)
     i_act = int(np.searchsorted(ser["t_s"], t_act - 1e-9))
     x_act = float(ser["x_m"][min(i_act, len(ser["x_m"]) - 1)]) if math.isfinite(t_act) else 0.0
-    truth = truth_from_run(s, c.l_obs_m, x_act)
+    truth = truth_from_run(s, c.l_obs_m, x_act, c.runway_length_m)
     x = ser["x_m"]
     act = pred.active > 0.5
     # V1 / VR distance errors: predicted minus the actual remaining ground distance
@@ -137,9 +137,8 @@ def assess(sim: TakeoffSim) -> RunResult:
         np.nan,
     )
     i = pred.i_tvv
-    scored = (
-        truth.x_dp_true_m is not None and not truth.possible_from_start and pred.x_tvv_m is not None
-    )
+    truth_possible = truth.x_dp_true_m is not None and truth.x_dp_true_m <= c.runway_length_m
+    scored = truth_possible and not truth.possible_from_start and pred.x_tvv_m is not None
     tvv_err = pred.x_tvv_m - truth.x_dp_true_m if scored else None  # type: ignore[operator]
     x_v1 = s.get("x_v1_m")
     s.update(
@@ -149,6 +148,7 @@ def assess(sim: TakeoffSim) -> RunResult:
             "possible_from_start": pred.possible_from_start,
             "x_dp_true_m": _r(truth.x_dp_true_m),
             "truth_possible_from_start": truth.possible_from_start,
+            "truth_possible": truth_possible,
             "tvv_error_m": _r(tvv_err),
             "tvv_scored": scored,
             "truth_note": truth.reason,

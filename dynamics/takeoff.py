@@ -373,7 +373,10 @@ class TakeoffSim:
         # deceleration rate (JSBSim turbine dynamics, lever to idle), then flames out and
         # windmills. JSBSim's cutoff alone would drop the thrust to zero in one step.
         self.pilot.fail_engine(idx)
-        self._spooldown = idx
+        if self.at.extra.get("stand", {}).get("engine_rundown_in_model", False):
+            self.model.set_engine_running(idx, False)  # the file models the run-down
+        else:
+            self._spooldown = idx
         self._t_fail_s = self.state.t_s
         self._event("engine_failure", self.state)
         r = self.sc.reject

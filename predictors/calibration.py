@@ -107,7 +107,11 @@ def tvv_error_m(
     """The scored error X_TVV - X_dp_true of one run under a correction (None if not scored)."""
     from predictors.monitor import TvvDetector
 
-    if run.x_dp_true_m is None or run.possible_from_start:
+    if (
+        run.x_dp_true_m is None
+        or run.possible_from_start
+        or run.x_dp_true_m > run.c.runway_length_m
+    ):
         return None
     d = corrected_distances(kind, run.c, run.smp, coef).s_m - run.c.l_obs_m
     det = TvvDetector(persistence_s)
@@ -115,7 +119,8 @@ def tvv_error_m(
     for i in range(len(d)):
         if run.smp.t_s[i] < run.t_thrust_set_s:
             continue
-        det.update(float(run.smp.t_s[i]), float(run.smp.x_m[i]), float(d[i]), xp, dp)
+        on_rw = bool(run.smp.x_m[i] + max(float(d[i]), 0.0) <= run.c.runway_length_m)
+        det.update(float(run.smp.t_s[i]), float(run.smp.x_m[i]), float(d[i]), xp, dp, on_rw)
         xp, dp = float(run.smp.x_m[i]), float(d[i])
         if det.x_tvv_m is not None:
             return det.x_tvv_m - run.x_dp_true_m

@@ -68,14 +68,24 @@ class TvvDetector:
         self._from_start = False
 
     def update(
-        self, t_s: float, x_m: float, d_m: float, x_prev: float | None, d_prev: float | None
+        self,
+        t_s: float,
+        x_m: float,
+        d_m: float,
+        x_prev: float | None,
+        d_prev: float | None,
+        on_runway: bool = True,
     ) -> bool:
-        """Feed one sample (after thrust set); True when the event fires on this sample."""
+        """Feed one sample (after thrust set); True when the event fires on this sample.
+
+        The point must lie on the runway (L_res >= 0): a decision point past the runway end
+        is reached in the air, and then the energy comes after the obstacle.
+        """
         first = self._first
         self._first = False
         if self.x_tvv_m is not None:
             return False
-        if not d_m <= 0.0:  # also catches NaN and +inf
+        if not d_m <= 0.0 or not on_runway:  # also catches NaN and +inf
             self.run_start = None
             return False
         if self.run_start is None:
@@ -189,7 +199,8 @@ def _evaluate(c: Constants, smp: Samples, t_thrust_set_s: float, cfg: MonitorCon
     for i in range(len(smp.t_s)):
         if active[i] < 0.5:
             continue
-        if det.update(float(smp.t_s[i]), float(smp.x_m[i]), float(d_corr[i]), xp, dp):
+        on_rw = bool(smp.x_m[i] + max(float(d_corr[i]), 0.0) <= c.runway_length_m)
+        if det.update(float(smp.t_s[i]), float(smp.x_m[i]), float(d_corr[i]), xp, dp, on_rw):
             i_tvv = i
         xp, dp = float(smp.x_m[i]), float(d_corr[i])
     x = smp.x_m
@@ -279,7 +290,8 @@ class StreamingPredictor:
         active = self.t_thrust_set_s is not None and t_s >= self.t_thrust_set_s - 1e-9
         if active:
             xp, dp = self._prev if self._prev is not None else (None, None)
-            self.detector.update(t_s, x_m, d_corr, xp, dp)
+            on_rw = x_m + max(d_corr, 0.0) <= self.c.runway_length_m
+            self.detector.update(t_s, x_m, d_corr, xp, dp, on_rw)
             self._prev = (x_m, d_corr)
         d_raw = float(raw.s_m[0] - self.c.l_obs_m)
         self.last = {

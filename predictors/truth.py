@@ -40,7 +40,12 @@ def energy_point_m(x_m: Arr, h_m: Arr, v_tas_mps: Arr, e_req_m: float) -> float 
     return float(x_m[i - 1] + f * (x_m[i] - x_m[i - 1]))
 
 
-def truth_from_run(summary: dict[str, Any], l_obs_m: float, x_active_m: float = 0.0) -> Truth:
+def truth_from_run(
+    summary: dict[str, Any],
+    l_obs_m: float,
+    x_active_m: float = 0.0,
+    runway_length_m: float = math.inf,
+) -> Truth:
     """The truth of a finished run, from its summary (events are interpolated there).
 
     x_active_m is where the monitor starts judging (thrust set, brakes released): a true
@@ -54,15 +59,15 @@ def truth_from_run(summary: dict[str, Any], l_obs_m: float, x_active_m: float = 
         return Truth(None, None, summary.get("x_v1_m"), summary.get("x_vr_m"), x_ts, False, reason)
     xdp = xe - l_obs_m
     pfs = xdp < x_ts
-    return Truth(
-        xe,
-        xdp,
-        summary.get("x_v1_m"),
-        summary.get("x_vr_m"),
-        x_ts,
-        pfs,
-        "possible from the start: not scored" if pfs else "scored",
+    beyond = xdp > runway_length_m
+    reason = (
+        "possible from the start: not scored"
+        if pfs
+        else "not possible: the energy comes after the obstacle (decision point past the runway end)"
+        if beyond
+        else "scored"
     )
+    return Truth(xe, xdp, summary.get("x_v1_m"), summary.get("x_vr_m"), x_ts, pfs, reason)
 
 
 def rms(x: Arr) -> float | None:
