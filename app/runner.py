@@ -60,6 +60,12 @@ def monitor_constants(sim: TakeoffSim) -> Constants:
         l_obs_m=sim.sc.obstacle.distance_m,
         runway_length_m=sim.x_end_m,
         sound_speed_mps=math.sqrt(GAMMA_AIR * R_AIR_JKGK * e.t_k),
+        asda_end_m=sim.x_asda_m,
+        braking_decel_mps2=(
+            sim.card.braking_decel_mps2
+            if sim.card is not None and sim.card.braking_decel_mps2
+            else 0.8 * e.braking_mu * 9.80665
+        ),
     )
 
 
@@ -164,6 +170,7 @@ def assess(sim: TakeoffSim) -> RunResult:
             "d_v1_error_rms_m": _r(rms(err_v1)),
             "d_vr_error_rms_m": _r(rms(err_vr)),
             "x_dp_error_rms_m": _r(rms(err_dp[act & (x <= (truth.x_dp_true_m or np.inf))])),
+            **_advisory_summary(pred, ser, c),
         }
     )
     cols = dict(ser)
@@ -174,6 +181,23 @@ def assess(sim: TakeoffSim) -> RunResult:
     cols["err_d_vr_m"] = err_vr
     cols["dist_to_go_m"] = (truth.x_dp_true_m if truth.x_dp_true_m is not None else np.nan) - x
     return RunResult(s, cols, pred, truth, c, cfg)
+
+
+def _advisory_summary(pred: Prediction, ser: dict[str, np.ndarray], c: Constants) -> dict[str, Any]:
+    """The advisory at V1 (the decision), and where it first said NO-GO before V1."""
+    from predictors.advisory import ADVISORY_TEXT, NO_GO
+
+    adv = pred.advisory
+    before = (pred.active > 0.5) & (ser["tas_mps"] < c.v1_tas_mps)
+    idx = np.nonzero(before)[0]
+    at_v1 = int(adv[idx[-1]]) if len(idx) else 0
+    nogo = np.nonzero(before & (adv == NO_GO))[0]
+    return {
+        "advisory_at_v1": ADVISORY_TEXT[at_v1],
+        "first_nogo_x_m": _r(float(ser["x_m"][nogo[0]])) if len(nogo) else None,
+        "first_nogo_t_s": _r(float(ser["t_s"][nogo[0]])) if len(nogo) else None,
+        "stop_margin_at_v1_m": _r(float(pred.stop_margin_m[idx[-1]])) if len(idx) else None,
+    }
 
 
 def run_scenario(sc: Scenario) -> RunResult:

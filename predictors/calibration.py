@@ -33,6 +33,10 @@ BOUNDS: dict[str, tuple[float, float]] = {
     "delta": (-0.2, 0.3),
     "mu": (0.0, 0.05),
     "delta_t": (-0.3, 0.3),
+    "delta0": (0.0, 0.2),
+    "e_scale": (1.0, 300.0),
+    "delta_gear": (0.0, 0.05),
+    "e_gear": (0.0, 150.0),
 }
 """Search box of each coefficient."""
 
@@ -40,7 +44,7 @@ FIT_NAMES: dict[str, tuple[str, ...]] = {
     "raw": (),
     "printed": ("k0", "k1"),
     "fixed": ("k0", "k1"),
-    "energy": ("l1", "l2", "beta", "delta", "delta_t"),
+    "energy": ("l1", "l2", "beta", "delta", "delta_t", "delta0", "e_scale", "delta_gear", "e_gear"),
 }
 """The coefficients each correction fits (the energy correction's mu stays the surface's)."""
 
@@ -67,7 +71,8 @@ def residuals(kind: str, coef: dict[str, float], run: CalibrationRun) -> Arr:
     if run.x_dp_true_m is not None and not run.possible_from_start:
         m = act & (x <= run.x_dp_true_m)
         err = x[m] + d.s_m[m] - run.c.l_obs_m - run.x_dp_true_m
-        wgt = 1.0 / (1.0 + (run.x_dp_true_m - x[m]) / 300.0)
+        togo = run.x_dp_true_m - x[m]
+        wgt = 0.3 / (1.0 + togo / 300.0) + 1.0 / (1.0 + (togo / 100.0) ** 2)
         out.append(np.nan_to_num(err * wgt, nan=1e4, posinf=1e4, neginf=-1e4))
     if run.x_v1_true_m is not None:
         m = act & (x < run.x_v1_true_m)
@@ -97,8 +102,21 @@ def fit(
         parts = [residuals(kind, coef, r) for r in runs]
         return np.concatenate(parts) if parts else np.zeros(1)
 
-    sol = least_squares(fun, x0, bounds=(lo, hi), x_scale="jac", max_nfev=400)
-    return {**base, **{n: float(v) for n, v in zip(names, sol.x, strict=True)}}
+    # a few starts: the energy scales make the cost surface bumpy
+    starts = [x0]
+    for key, vals in (("e_scale", (20.0, 120.0, 280.0)), ("e_gear", (20.0, 80.0))):
+        if key in names:
+            for v in vals:
+                xs = x0.copy()
+                xs[names.index(key)] = v
+                starts.append(xs)
+    best = None
+    for xs in starts:
+        sol = least_squares(fun, np.clip(xs, lo + 1e-9, hi - 1e-9), bounds=(lo, hi), x_scale="jac", max_nfev=300)
+        if best is None or sol.cost < best.cost:
+            best = sol
+    assert best is not None
+    return {**base, **{n: float(v) for n, v in zip(names, best.x, strict=True)}}
 
 
 def tvv_error_m(

@@ -48,7 +48,7 @@ DEFAULT_COEFFICIENTS: dict[str, dict[str, float]] = {
     "raw": {},
     "printed": {"k0": 1.0, "k1": 1.0},
     "fixed": {"k0": 0.0, "k1": 1.0},
-    "energy": {"l1": -1.2, "l2": 1.2, "beta": 0.05, "delta": 0.06, "delta_t": 0.0, "mu": 0.02},
+    "energy": {"l1": -1.2, "l2": 1.2, "beta": 0.05, "delta": 0.06, "delta_t": 0.0, "delta0": 0.06, "e_scale": 50.0, "delta_gear": 0.0, "e_gear": 40.0, "mu": 0.02},
 }
 """Neutral starting values; the stand's defaults file holds the calibrated ones."""
 
@@ -64,6 +64,8 @@ class Constants:
     l_obs_m: float
     runway_length_m: float
     sound_speed_mps: float
+    asda_end_m: float = float("inf")  # end of the accelerate-stop distance available, from brake release
+    braking_decel_mps2: float = 3.4  # mean braking deceleration on this surface (data card)
 
 
 @dataclass
@@ -185,23 +187,37 @@ def energy_distances(
     before_vr = fresh
     # ground part to VR (zero once past it), then the airborne part at n_air
     _, gnd_to_vr = _integrate(coef, tau0, v, vr, w, c)
-    # airborne: the drop at rotation (induced drag, gear, friction gone) and the thrust lapse
-    # from VR to the climb-out speed, which is proportional to the thrust level
-    v_air = np.maximum(v, vr)
-    n_air = _nx_model(coef, tau0, v_air, c) - coef["delta"] - coef["delta_t"] * tau0
-    if smp.clean is not None:  # gear up in the air: the measured rate is the airborne one
-        n_air = np.where(smp.clean > 0.5, smp.nx_f, n_air)
+    # airborne: n_x drops after rotation (induced drag, friction gone, the gear) and the
+    # thrust lapses from VR to the climb-out speed (proportional to the thrust level). The
+    # drop grows with the energy gained since VR, e, from delta0 towards
+    # delta + delta_t tau0 over an energy scale e_scale: early in the air (in ground effect,
+    # still accelerating) n_x is closer to the ground value than in the settled climb.
+    n_vr = _nx_model(coef, tau0, np.full_like(v, vr), c)
+    d_inf = coef["delta"] + coef["delta_t"] * tau0
+    d_0 = coef["delta0"]
+    e_s = max(coef["e_scale"], 1e-3)
     e_req = c.h_obs_m + c.v2_tas_mps**2 / (2.0 * G0_MPS2)
     e_now = smp.h_m + v * v / (2.0 * G0_MPS2)
-    e_from = np.where(before_vr, np.maximum(e_now, vr * vr / (2.0 * G0_MPS2)), e_now)
+    e_vr = vr * vr / (2.0 * G0_MPS2)
+    e_from = np.where(before_vr, np.maximum(e_now, e_vr), e_now)
     rem = e_req - e_from
+    span = np.maximum(rem, 0.0)
+    ee = (e_from - e_vr)[:, None] + span[:, None] * (_GL_X[None, :] + 1.0) / 2.0
+    drop = d_inf[:, None] - (d_inf[:, None] - d_0) * np.maximum(0.0, 1.0 - np.maximum(ee, 0.0) / e_s)
+    # the gear comes up (the procedure: positive rate + a delay) at an energy e_gear past VR,
+    # and its drag goes: a smooth step of delta_gear
+    step = 0.5 * (1.0 + np.tanh((ee - coef["e_gear"]) / 5.0))
+    drop = drop - coef["delta_gear"] * step
+    n_path = n_vr[:, None] - drop
+    if smp.clean is not None:  # gear up in the air: the measured rate is the airborne one
+        n_path = np.where(smp.clean[:, None] > 0.5, smp.nx_f[:, None], n_path)
+    bad = np.any(n_path <= NX_EPS, axis=1) & (span > 0)
+    ahead = np.sum(_GL_W[None, :] * span[:, None] / 2.0 / np.maximum(n_path, NX_EPS), axis=1)
+    ahead = np.where(bad, np.inf, ahead)
+    n_last = n_path[:, -1]
     wind_air = 1.0 - w / c.v2_tas_mps
-    with np.errstate(divide="ignore", invalid="ignore"):
-        air = np.where(
-            rem <= 0.0,
-            rem * wind_air / np.maximum(np.abs(n_air), 0.05),
-            np.where(n_air > NX_EPS, rem * wind_air / np.maximum(n_air, NX_EPS), np.inf),
-        )
+    behind = rem / np.maximum(np.abs(n_last), 0.05)  # energy already past E_req
+    air = np.where(rem <= 0.0, behind, ahead) * wind_air
     s = np.where(before_vr, gnd_to_vr, 0.0) + air
     _, d_v1 = _integrate(coef, tau0, v, c.v1_tas_mps, w, c)
     _, d_vr = _integrate(coef, tau0, v, c.vr_tas_mps, w, c)

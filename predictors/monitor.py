@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from predictors.advisory import advisory_codes, stop_point_m
 from predictors.correction import (
     Constants,
     Distances,
@@ -119,6 +120,8 @@ class Prediction:
     xg_v1_m: Arr
     xg_vr_m: Arr
     active: Arr  # 1 from thrust set on
+    x_stop_m: Arr  # where a reject now would stop
+    advisory: Arr  # advisory codes (predictors.advisory)
     x_tvv_m: float | None
     t_tvv_s: float | None
     possible_from_start: bool
@@ -143,7 +146,17 @@ class Prediction:
             "xg_v1_m": self.xg_v1_m,
             "xg_vr_m": self.xg_vr_m,
             "monitor_active": self.active,
+            "x_stop_pred_m": self.x_stop_m,
+            "stop_margin_m": self.stop_margin_m,
+            "advisory": self.advisory,
         }
+
+    @property
+    def stop_margin_m(self) -> Arr:
+        """ASDA end minus the predicted stop point, m (negative: a reject now overruns)."""
+        return self._asda_end_m - self.x_stop_m
+
+    _asda_end_m: float = float("inf")
 
 
 def make_samples(
@@ -204,7 +217,8 @@ def _evaluate(c: Constants, smp: Samples, t_thrust_set_s: float, cfg: MonitorCon
             i_tvv = i
         xp, dp = float(smp.x_m[i]), float(d_corr[i])
     x = smp.x_m
-    return Prediction(
+    l_res_corr = c.runway_length_m - x - d_corr
+    pred = Prediction(
         t_s=smp.t_s,
         nx_f=smp.nx_f,
         raw=raw,
@@ -214,15 +228,19 @@ def _evaluate(c: Constants, smp: Samples, t_thrust_set_s: float, cfg: MonitorCon
         x_dp_raw_m=x + d_raw,
         x_dp_corr_m=x + d_corr,
         l_res_raw_m=c.runway_length_m - x - d_raw,
-        l_res_corr_m=c.runway_length_m - x - d_corr,
+        l_res_corr_m=l_res_corr,
         xg_v1_m=x + corr.d_v1_m,
         xg_vr_m=x + corr.d_vr_m,
         active=active,
+        x_stop_m=stop_point_m(x, smp.vg_mps, c.braking_decel_mps2),
+        advisory=advisory_codes(active, smp.v_tas_mps, c.v1_tas_mps, l_res_corr),
         x_tvv_m=det.x_tvv_m,
         t_tvv_s=det.t_tvv_s,
         possible_from_start=det.possible_from_start,
         i_tvv=i_tvv,
     )
+    pred._asda_end_m = c.asda_end_m
+    return pred
 
 
 class StreamingPredictor:
@@ -308,6 +326,17 @@ class StreamingPredictor:
             "xg_vr_m": x_m + float(corr.d_vr_m[0]),
             "possible": 1.0 if self.detector.x_tvv_m is not None else 0.0,
         }
+        x_stop = float(stop_point_m(np.array([x_m]), np.array([vg_mps]), self.c.braking_decel_mps2)[0])
+        self.last["x_stop_pred_m"] = x_stop
+        self.last["stop_margin_m"] = self.c.asda_end_m - x_stop
+        self.last["advisory"] = float(
+            advisory_codes(
+                np.array([1.0 if active else 0.0]),
+                np.array([v_tas_mps]),
+                self.c.v1_tas_mps,
+                np.array([self.last["l_res_corr_m"]]),
+            )[0]
+        )
         return self.last
 
     def events(self) -> dict[str, Any]:
