@@ -66,6 +66,7 @@ def monitor_constants(sim: TakeoffSim) -> Constants:
             if sim.card is not None and sim.card.braking_decel_mps2
             else 0.8 * e.braking_mu * 9.80665
         ),
+        nx_expected=sim.card.nx_profile if sim.card is not None else (),
     )
 
 
@@ -185,13 +186,13 @@ def assess(sim: TakeoffSim) -> RunResult:
 
 def _advisory_summary(pred: Prediction, ser: dict[str, np.ndarray], c: Constants) -> dict[str, Any]:
     """The advisory at V1 (the decision), and where it first said NO-GO before V1."""
-    from predictors.advisory import ADVISORY_TEXT, NO_GO
+    from predictors.advisory import ADVISORY_TEXT, NO_GO, NO_GO_DEFICIT
 
     adv = pred.advisory
     before = (pred.active > 0.5) & (ser["tas_mps"] < c.v1_tas_mps)
     idx = np.nonzero(before)[0]
     at_v1 = int(adv[idx[-1]]) if len(idx) else 0
-    nogo = np.nonzero(before & (adv == NO_GO))[0]
+    nogo = np.nonzero(before & ((adv == NO_GO) | (adv == NO_GO_DEFICIT)))[0]
     return {
         "advisory_at_v1": ADVISORY_TEXT[at_v1],
         "first_nogo_x_m": _r(float(ser["x_m"][nogo[0]])) if len(nogo) else None,

@@ -47,13 +47,20 @@ class DataCard:
     limiting: str
     braking_decel_mps2: float | None  # mean deceleration of the stop runs
     feasible: bool
+    # the n_x the card expects on the roll, all engines: (TAS m/s, n_x) pairs up to lift-off
+    nx_profile: tuple[tuple[float, float], ...] = ()
 
     def as_dict(self) -> dict[str, Any]:
         """JSON form, rounded."""
         out: dict[str, Any] = {}
         for k, v in self.__dict__.items():
+            if k == "nx_profile":
+                continue
             out[k] = round(v, 3) if isinstance(v, float) else v
         return out
+
+
+_LAST_SERIES: dict[str, Any] = {}
 
 
 def _fly(sc: Scenario) -> dict[str, Any]:
@@ -62,6 +69,8 @@ def _fly(sc: Scenario) -> dict[str, Any]:
     sim = TakeoffSim(sc, with_card=False)
     sim.stop_at = "35ft" if not sc.reject.enabled else None
     sim.run()
+    _LAST_SERIES.clear()
+    _LAST_SERIES.update(sim.series)
     return sim.summary()
 
 
@@ -110,7 +119,10 @@ def _stop_distance(sc: Scenario, v1_kmh: float) -> tuple[float | None, float | N
     return ev["stopped"]["x_m"] + STOP_ALLOWANCE_S * v_gs, decel
 
 
-def _aeo_distance(sc: Scenario, v1_kmh: float) -> float | None:
+def _aeo_distance(
+    sc: Scenario, v1_kmh: float
+) -> tuple[float | None, tuple[tuple[float, float], ...]]:
+    """1.15 x the all-engine distance to 35 ft, and the n_x(V) the roll shows on the way."""
     s = _fly(
         derive(
             sc,
@@ -125,7 +137,16 @@ def _aeo_distance(sc: Scenario, v1_kmh: float) -> float | None:
             },
         )
     )
-    return None if s["x_35ft_m"] is None else 1.15 * s["x_35ft_m"]
+    ser = _LAST_SERIES
+    ts = next((e["t_s"] for e in s["events"] if e["name"] == "thrust_set"), 0.0)
+    t_vr = next((e["t_s"] for e in s["events"] if e["name"] == "vr"), float("inf"))
+    m = (ser["t_s"] >= ts) & (ser["t_s"] <= t_vr) & (ser["wow_main"] > 0.5)
+    v, n = ser["tas_mps"][m], ser["nx"][m]
+    prof: tuple[tuple[float, float], ...] = ()
+    if len(v) > 4:
+        grid = np.linspace(float(v.min()), float(v.max()), 24)
+        prof = tuple((float(g), float(np.interp(g, v, n))) for g in grid)
+    return (None if s["x_35ft_m"] is None else 1.15 * s["x_35ft_m"]), prof
 
 
 def _interp_root(v: np.ndarray, f: np.ndarray) -> float | None:
@@ -152,7 +173,7 @@ def compute_card(
     if cands[-1] - cands[0] < 0.5:
         cands = np.array([vr_mps - 1.0, vr_mps - 0.5, vr_mps])
     kmh = cands / KMH_MPS
-    aeo = _aeo_distance(sc, float(kmh[-1]))
+    aeo, prof = _aeo_distance(sc, float(kmh[-1]))
     go = [_go_distance(sc, float(k)) for k in kmh]
     stops = [_stop_distance(sc, float(k)) for k in kmh]
     asd = [x[0] for x in stops]
@@ -176,6 +197,7 @@ def compute_card(
             "engine-out climb",
             decel,
             False,
+            prof,
         )
     go_a = np.array(go, dtype=float)
     asd_a = np.array(asd, dtype=float)
@@ -213,6 +235,7 @@ def compute_card(
         limiting,
         decel,
         feasible,
+        prof,
     )
 
 

@@ -182,7 +182,16 @@ class TakeoffSim:
         self.x_asda_m = sc.airfield.asda_eff_m
         self.x_obs_m = self.x_end_m + sc.obstacle.distance_m
         self.h_obs_m = sc.obstacle.height_m
-        self.v2_tas_mps = tas_from_cas_mps(self.speeds.v2_mps, e.p_pa, e.t_k)
+        # the truth judges against the V2 of the mass flown, whatever the card says (wrong
+        # takeoff data: the card's speeds are those of another mass)
+        if sc.procedure.speeds_for_mass_kg and sc.procedure.v2_kmh is None:
+            true_v2 = takeoff_speeds(
+                at, sc.mass.gross_kg, self.flaps_deg, e.p_pa, e.t_k, sc.mass.cg_mac
+            ).v2_mps
+        else:
+            true_v2 = self.speeds.v2_mps
+        self.v2_true_mps = true_v2
+        self.v2_tas_mps = tas_from_cas_mps(true_v2, e.p_pa, e.t_k)
         self._vr_kts = self.speeds.vr_mps / KT_MPS
         self.e_req_m = self.h_obs_m + self.v2_tas_mps**2 / (2.0 * G0_MPS2)
         # bookkeeping
@@ -599,6 +608,7 @@ class TakeoffSim:
             "v1_mps": r(self.speeds.v1_mps),
             "vr_mps": r(self.speeds.vr_mps),
             "v2_mps": r(self.speeds.v2_mps),
+            "v2_true_mps": r(self.v2_true_mps),
             "vmcg_mps": r(self.speeds.vmcg_mps),
             "x_v1_m": r(self.event_x_m("v1")),
             "x_vr_m": r(self.event_x_m("vr")),

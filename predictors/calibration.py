@@ -112,7 +112,9 @@ def fit(
                 starts.append(xs)
     best = None
     for xs in starts:
-        sol = least_squares(fun, np.clip(xs, lo + 1e-9, hi - 1e-9), bounds=(lo, hi), x_scale="jac", max_nfev=300)
+        sol = least_squares(
+            fun, np.clip(xs, lo + 1e-9, hi - 1e-9), bounds=(lo, hi), x_scale="jac", max_nfev=300
+        )
         if best is None or sol.cost < best.cost:
             best = sol
     assert best is not None

@@ -48,7 +48,18 @@ DEFAULT_COEFFICIENTS: dict[str, dict[str, float]] = {
     "raw": {},
     "printed": {"k0": 1.0, "k1": 1.0},
     "fixed": {"k0": 0.0, "k1": 1.0},
-    "energy": {"l1": -1.2, "l2": 1.2, "beta": 0.05, "delta": 0.06, "delta_t": 0.0, "delta0": 0.06, "e_scale": 50.0, "delta_gear": 0.0, "e_gear": 40.0, "mu": 0.02},
+    "energy": {
+        "l1": -1.2,
+        "l2": 1.2,
+        "beta": 0.05,
+        "delta": 0.06,
+        "delta_t": 0.0,
+        "delta0": 0.06,
+        "e_scale": 50.0,
+        "delta_gear": 0.0,
+        "e_gear": 40.0,
+        "mu": 0.02,
+    },
 }
 """Neutral starting values; the stand's defaults file holds the calibrated ones."""
 
@@ -64,8 +75,11 @@ class Constants:
     l_obs_m: float
     runway_length_m: float
     sound_speed_mps: float
-    asda_end_m: float = float("inf")  # end of the accelerate-stop distance available, from brake release
+    asda_end_m: float = float(
+        "inf"
+    )  # end of the accelerate-stop distance available, from brake release
     braking_decel_mps2: float = 3.4  # mean braking deceleration on this surface (data card)
+    nx_expected: tuple[tuple[float, float], ...] = ()  # the card's n_x(V_tas) on the roll
 
 
 @dataclass
@@ -203,7 +217,9 @@ def energy_distances(
     rem = e_req - e_from
     span = np.maximum(rem, 0.0)
     ee = (e_from - e_vr)[:, None] + span[:, None] * (_GL_X[None, :] + 1.0) / 2.0
-    drop = d_inf[:, None] - (d_inf[:, None] - d_0) * np.maximum(0.0, 1.0 - np.maximum(ee, 0.0) / e_s)
+    drop = d_inf[:, None] - (d_inf[:, None] - d_0) * np.maximum(
+        0.0, 1.0 - np.maximum(ee, 0.0) / e_s
+    )
     # the gear comes up (the procedure: positive rate + a delay) at an energy e_gear past VR,
     # and its drag goes: a smooth step of delta_gear
     step = 0.5 * (1.0 + np.tanh((ee - coef["e_gear"]) / 5.0))

@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from predictors.advisory import advisory_codes, stop_point_m
+from predictors.advisory import DeficitDetector, advisory_codes, stop_point_m
 from predictors.correction import (
     Constants,
     Distances,
@@ -218,6 +218,21 @@ def _evaluate(c: Constants, smp: Samples, t_thrust_set_s: float, cfg: MonitorCon
         xp, dp = float(smp.x_m[i]), float(d_corr[i])
     x = smp.x_m
     l_res_corr = c.runway_length_m - x - d_corr
+    dd = DeficitDetector(c.nx_expected)
+    deficit = np.array(
+        [
+            1.0
+            if dd.update(
+                float(smp.t_s[i]),
+                float(smp.v_tas_mps[i]),
+                float(smp.nx_f[i]),
+                smp.lag_s,
+                bool(active[i] > 0.5 and smp.on_ground[i] > 0.5),
+            )
+            else 0.0
+            for i in range(len(x))
+        ]
+    )
     pred = Prediction(
         t_s=smp.t_s,
         nx_f=smp.nx_f,
@@ -233,7 +248,7 @@ def _evaluate(c: Constants, smp: Samples, t_thrust_set_s: float, cfg: MonitorCon
         xg_vr_m=x + corr.d_vr_m,
         active=active,
         x_stop_m=stop_point_m(x, smp.vg_mps, c.braking_decel_mps2),
-        advisory=advisory_codes(active, smp.v_tas_mps, c.v1_tas_mps, l_res_corr),
+        advisory=advisory_codes(active, smp.v_tas_mps, c.v1_tas_mps, l_res_corr, deficit),
         x_tvv_m=det.x_tvv_m,
         t_tvv_s=det.t_tvv_s,
         possible_from_start=det.possible_from_start,
@@ -256,6 +271,7 @@ class StreamingPredictor:
         self._prev: tuple[float, float] | None = None
         self._tau0: float | None = None
         self._coef = full_coefficients(cfg.correction, cfg.coefficients)
+        self.deficit = DeficitDetector(c.nx_expected)
         self.last: dict[str, float] = {}
 
     def thrust_set(self, t_s: float) -> None:
@@ -326,15 +342,21 @@ class StreamingPredictor:
             "xg_vr_m": x_m + float(corr.d_vr_m[0]),
             "possible": 1.0 if self.detector.x_tvv_m is not None else 0.0,
         }
-        x_stop = float(stop_point_m(np.array([x_m]), np.array([vg_mps]), self.c.braking_decel_mps2)[0])
+        x_stop = float(
+            stop_point_m(np.array([x_m]), np.array([vg_mps]), self.c.braking_decel_mps2)[0]
+        )
         self.last["x_stop_pred_m"] = x_stop
         self.last["stop_margin_m"] = self.c.asda_end_m - x_stop
+        flag = self.deficit.update(
+            t_s, v_tas_mps, self._y, self.cfg.filter_tau_s, active and on_ground
+        )
         self.last["advisory"] = float(
             advisory_codes(
                 np.array([1.0 if active else 0.0]),
                 np.array([v_tas_mps]),
                 self.c.v1_tas_mps,
                 np.array([self.last["l_res_corr_m"]]),
+                np.array([1.0 if flag else 0.0]),
             )[0]
         )
         return self.last
