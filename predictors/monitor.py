@@ -292,6 +292,7 @@ class StreamingPredictor:
         vg_mps: float,
         nx_measured: float,
         on_ground: bool,
+        gear_up: bool = False,
     ) -> dict[str, float]:
         """One sample in; the present predictions out (SI; inf where unreachable)."""
         if self._y is None or self._t_prev is None:
@@ -311,6 +312,7 @@ class StreamingPredictor:
             one(self._y),
             one(1.0 if on_ground else 0.0),
             self.cfg.filter_tau_s,
+            one(1.0 if (gear_up and not on_ground) else 0.0),
         )
         raw = corrected_distances("raw", self.c, smp)
         held = None
