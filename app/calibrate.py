@@ -133,7 +133,7 @@ def calibrate(
                 errs, uns = [], 0
                 for j in range(len(fr)):
                     others = fr[:j] + fr[j + 1 :]
-                    cj = fit(kind, others, coef)
+                    cj = fit(kind, others, coef, multistart=False)
                     sj = score(kind, cj, [fr[j]], pers)
                     errs += sj.errors
                     uns += sj.unscored

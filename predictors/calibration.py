@@ -104,7 +104,7 @@ def fit(
 
     # a few starts: the energy scales make the cost surface bumpy
     starts = [x0]
-    for key, vals in (("e_scale", (20.0, 120.0, 280.0)), ("e_gear", (20.0, 80.0))):
+    for key, vals in () if not multistart else (("e_scale", (20.0, 120.0, 280.0)), ("e_gear", (20.0, 80.0))):
         if key in names:
             for v in vals:
                 xs = x0.copy()
