@@ -85,7 +85,10 @@ def residuals(kind: str, coef: dict[str, float], run: CalibrationRun) -> Arr:
 
 
 def fit(
-    kind: str, runs: list[CalibrationRun], start: dict[str, float] | None = None
+    kind: str,
+    runs: list[CalibrationRun],
+    start: dict[str, float] | None = None,
+    multistart: bool = True,
 ) -> dict[str, float]:
     """Coefficients of a correction minimising the residuals over the runs."""
     names = FIT_NAMES[kind]
@@ -104,7 +107,8 @@ def fit(
 
     # a few starts: the energy scales make the cost surface bumpy
     starts = [x0]
-    for key, vals in () if not multistart else (("e_scale", (20.0, 120.0, 280.0)), ("e_gear", (20.0, 80.0))):
+    extra = (("e_scale", (20.0, 120.0, 280.0)), ("e_gear", (20.0, 80.0))) if multistart else ()
+    for key, vals in extra:
         if key in names:
             for v in vals:
                 xs = x0.copy()
