@@ -60,56 +60,46 @@ class DataCard:
         return out
 
 
-_LAST_SERIES: dict[str, Any] = {}
-
-
-def _fly(sc: Scenario) -> dict[str, Any]:
+def _fly(sc: Scenario) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """Fly one card run (ended at 35 ft, or when stopped): its summary and series."""
     from dynamics.takeoff import TakeoffSim
 
     sim = TakeoffSim(sc, with_card=False)
     sim.stop_at = "35ft" if not sc.reject.enabled else None
     sim.run()
-    _LAST_SERIES.clear()
-    _LAST_SERIES.update(sim.series)
-    return sim.summary()
+    return sim.summary(), sim.series
 
 
-def _go_distance(sc: Scenario, v1_kmh: float) -> float | None:
-    s = _fly(
-        derive(
-            sc,
+def _engine_out_at(sc: Scenario, v1_kmh: float, reject: bool) -> Scenario:
+    """The scenario with engine 1 failing at V1; the crew rejects at once, or continues."""
+    changes: dict[str, Any] = {
+        "procedure.v1_kmh": v1_kmh,
+        "failure.engine": 1,
+        "failure.at_speed_kmh": v1_kmh,
+        "failure.at_time_s": None,
+        "failure.at_position_m": None,
+        "failure.at_v1": False,
+        "reject.enabled": reject,
+    }
+    if reject:
+        changes.update(
             {
-                "procedure.v1_kmh": v1_kmh,
-                "failure.engine": 1,
-                "failure.at_speed_kmh": v1_kmh,
-                "failure.at_time_s": None,
-                "failure.at_position_m": None,
-                "failure.at_v1": False,
-                "reject.enabled": False,
-            },
-        )
-    )
-    return s["x_35ft_m"]
-
-
-def _stop_distance(sc: Scenario, v1_kmh: float) -> tuple[float | None, float | None]:
-    s = _fly(
-        derive(
-            sc,
-            {
-                "procedure.v1_kmh": v1_kmh,
-                "failure.engine": 1,
-                "failure.at_speed_kmh": v1_kmh,
-                "failure.at_time_s": None,
-                "failure.at_position_m": None,
-                "failure.at_v1": False,
-                "reject.enabled": True,
                 "reject.trigger": "failure",
                 "reject.recognition_delay_s": 0.0,
                 "reject.above_v1": True,
-            },
+            }
         )
-    )
+    return derive(sc, changes)
+
+
+def _go_distance(sc: Scenario, v1_kmh: float) -> float | None:
+    """Accelerate-go: engine out at V1, continued; distance to 35 ft, m."""
+    return _fly(_engine_out_at(sc, v1_kmh, reject=False))[0]["x_35ft_m"]
+
+
+def _stop_distance(sc: Scenario, v1_kmh: float) -> tuple[float | None, float | None]:
+    """Accelerate-stop at V1 (with the 2 s allowance), m, and the mean braking deceleration, m/s^2."""
+    s, _ = _fly(_engine_out_at(sc, v1_kmh, reject=True))
     ev = {e["name"]: e for e in s["events"]}
     if "stopped" not in ev or "reject" not in ev:
         return None, None
@@ -123,7 +113,7 @@ def _aeo_distance(
     sc: Scenario, v1_kmh: float
 ) -> tuple[float | None, tuple[tuple[float, float], ...]]:
     """1.15 x the all-engine distance to 35 ft, and the n_x(V) the roll shows on the way."""
-    s = _fly(
+    s, ser = _fly(
         derive(
             sc,
             {
@@ -137,7 +127,6 @@ def _aeo_distance(
             },
         )
     )
-    ser = _LAST_SERIES
     ts = next((e["t_s"] for e in s["events"] if e["name"] == "thrust_set"), 0.0)
     t_vr = next((e["t_s"] for e in s["events"] if e["name"] == "vr"), float("inf"))
     m = (ser["t_s"] >= ts) & (ser["t_s"] <= t_vr) & (ser["wow_main"] > 0.5)
