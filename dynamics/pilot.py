@@ -16,6 +16,7 @@ import math
 from dataclasses import dataclass, field
 from enum import StrEnum
 
+from dynamics.energy_control import ClimbProfile, EnergyController
 from dynamics.model import State
 from dynamics.units import KT_MPS
 
@@ -100,8 +101,12 @@ class Pilot:
     events: list[tuple[str, float]] = field(default_factory=list)
     trim: float | None = None  # present stabilizer command
     _t_now: float = 0.0
-    pitch_override: float | None = None  # energy control: commanded pitch, deg
-    throttle_override: float | None = None  # energy control: commanded lever
+    pitch_override: float | None = None  # external: commanded pitch, deg
+    throttle_override: float | None = None  # external: commanded lever
+    energy: EnergyController | None = None  # the airborne energy control system
+    profile: ClimbProfile | None = None
+    energy_every: int = 1
+    _energy_k: int = 0
 
     def _event(self, name: str, t_s: float) -> None:
         self.events.append((name, t_s))
@@ -237,7 +242,25 @@ class Pilot:
         if self.phase == Phase.AIRBORNE:
             oei = bool(self.failed)
             v_target = s.v2_mps if oei else s.climb_speed_mps
-            if self.pitch_override is not None:
+            ec = self.energy
+            if ec is not None and self.profile is not None:
+                if not ec.engaged:
+                    ec.engage(math.degrees(st.theta_rad), self.lever)
+                ec.lever_top = s.takeoff_throttle
+                self._energy_k += 1
+                if self._energy_k % self.energy_every == 0:
+                    ec.update(
+                        self.dt_s * self.energy_every,
+                        st.h_cg_m,
+                        self.profile.h_final_m,
+                        st.cas_mps,
+                        self.profile.v_oei_mps if oei else self.profile.v_climb_mps,
+                        st.climb_mps,
+                        st.nx,
+                    )
+                theta_c = ec.theta_cmd_deg
+                self.throttle_override = ec.lever
+            elif self.pitch_override is not None:
                 theta_c = self.pitch_override
             else:
                 # pitch for speed: too fast or accelerating -> more pitch; rate-limited, bounded.

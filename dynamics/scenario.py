@@ -246,6 +246,28 @@ class PredictionSettings(_Strict):
     ] = None
 
 
+class EnergyControl(_Strict):
+    """The airborne segment's energy control system (gains: None = the stand's defaults)."""
+
+    enabled: bool = True
+    kh: Annotated[float | None, Field(ge=0.0, le=1.0, description="height-error gain, 1/s")] = None
+    kv: Annotated[float | None, Field(ge=0.0, le=2.0, description="speed-error gain, 1/s")] = None
+    k_tp: Annotated[float | None, Field(ge=0.0, le=20.0, description="throttle P gain")] = None
+    k_ti: Annotated[float | None, Field(ge=0.0, le=10.0, description="throttle I gain, 1/s")] = None
+    k_ep_deg: Annotated[float | None, Field(ge=0.0, le=200.0, description="pitch P gain, deg")] = (
+        None
+    )
+    k_ei_deg: Annotated[
+        float | None, Field(ge=0.0, le=100.0, description="pitch I gain, deg/s")
+    ] = None
+    altitude_margin_m: Annotated[
+        float, Field(ge=0.0, le=500.0, description="altitude setpoint above the obstacle top, m")
+    ] = 50.0
+    rate_every: Annotated[
+        int, Field(ge=1, le=12, description="the law runs every N automation steps")
+    ] = 1
+
+
 class Sim(_Strict):
     """Simulation settings."""
 
@@ -290,6 +312,7 @@ class Scenario(_Strict):
     failure: Failure = Field(default_factory=Failure)
     reject: Reject = Field(default_factory=Reject)
     prediction: PredictionSettings = Field(default_factory=PredictionSettings)
+    energy_control: EnergyControl = Field(default_factory=EnergyControl)
     sim: Sim = Field(default_factory=Sim)
 
     @field_validator("aircraft", mode="before")

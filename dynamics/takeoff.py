@@ -17,12 +17,13 @@ import numpy as np
 from dynamics.atmosphere import tas_from_cas_mps
 from dynamics.catalog import aircraft_type
 from dynamics.datacard import DataCard, data_card
+from dynamics.energy_control import ClimbProfile, EnergyController, EnergyGains
 from dynamics.environment import Environment
 from dynamics.model import FlightModel, State
 from dynamics.performance import lever_for_thrust_fraction, reduced_thrust_fraction, static_thrust_n
 from dynamics.pilot import Phase, Pilot, PilotSettings, climb_speed_mps
 from dynamics.scenario import Scenario, derive
-from dynamics.speeds import VSpeeds, takeoff_speeds
+from dynamics.speeds import VSpeeds, clmax, takeoff_speeds
 from dynamics.units import FT_M, G0_MPS2, KMH_MPS, KT_MPS
 
 SCREEN_HEIGHT_M = 35.0 * FT_M
@@ -69,6 +70,7 @@ SERIES_COLUMNS = (
     "rudder_cmd",
     "steer_cmd",
     "brake_cmd",
+    "pitch_trim_cmd",
     "wow_main",
     "gear_pos",
     "phase",
@@ -177,6 +179,7 @@ class TakeoffSim:
             dt_s=self.dt_s * sc.sim.control_every,
         )
         self._max_steer_from_file()
+        self._setup_energy_control()
         # geometry of the test
         self.x_end_m = sc.airfield.tora_eff_m
         self.x_asda_m = sc.airfield.asda_eff_m
@@ -233,6 +236,30 @@ class TakeoffSim:
             if t:
                 best = max(best, abs(float(t)))
         self.pilot.s.max_steer_deg = best or 10.0
+
+    def _setup_energy_control(self) -> None:
+        """The airborne energy control system, with its gains (scenario values over defaults)."""
+        ecs = self.sc.energy_control
+        if not ecs.enabled:
+            return
+        given = {
+            k: getattr(ecs, k)
+            for k in ("kh", "kv", "k_tp", "k_ti", "k_ep_deg", "k_ei_deg")
+            if getattr(ecs, k) is not None
+        }
+        gains = EnergyGains(**given)
+        if self.sc.procedure.style == "energetic":
+            gains = gains.scaled(2.0)
+        _, alpha_max = clmax(self.at.name, self.flaps_deg, round(self.sc.mass.cg_mac, 3))
+        self.pilot.energy = EnergyController(
+            gains, lever_top=self.pilot.s.takeoff_throttle, alpha_max_deg=alpha_max
+        )
+        self.pilot.profile = ClimbProfile(
+            h_final_m=self.sc.obstacle.height_m + ecs.altitude_margin_m,
+            v_climb_mps=self.pilot.s.climb_speed_mps,
+            v_oei_mps=self.speeds.v2_mps,
+        )
+        self.pilot.energy_every = ecs.rate_every
 
     def _speeds(self) -> VSpeeds:
         sc = self.sc
@@ -334,6 +361,7 @@ class TakeoffSim:
                 cmd_rud,
                 cmd_steer,
                 brake,
+                self.pilot.trim if self.pilot.trim is not None else 0.0,
                 1.0 if st.wow_main else 0.0,
                 st.gear_pos,
                 float(PHASE_CODES[self.pilot.phase]),
