@@ -56,11 +56,11 @@ def cmd_run(args: argparse.Namespace) -> int:
     """Run one takeoff headless and print its summary."""
     from app.output import OutputError, check_out_path, write_series
     from app.provenance import code_version
-    from app.runner import assess, monitor_config
+    from app.runner import assess, effective_scenario, monitor_config
     from dynamics.takeoff import TakeoffSim
 
     try:
-        sc = build_scenario(args.scenario, args.set or [])
+        sc = effective_scenario(build_scenario(args.scenario, args.set or []))
         if args.out:
             check_out_path(Path(args.out))
         from predictors.correction import full_coefficients
@@ -255,6 +255,101 @@ def cmd_table1(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def cmd_transients(args: argparse.Namespace) -> int:
+    """The paper's Fig. 4: airborne transients at 70, 90 and 105 t, with figures of merit."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    from app.energy import fly, write_plot
+
+    refs = [f"table1_{m:03d}t_{args.style}" for m in (70, 90, 105)]
+    try:
+        scs = _scenarios(refs, args.set or [])
+    except ScenarioError as exc:
+        return _bad_input(exc.problems)
+    with ProcessPoolExecutor() as ex:
+        flown = list(ex.map(fly, scs))
+    if args.plot:
+        write_plot(flown, args.plot)
+    if args.json:
+        print(json.dumps([{k: v for k, v in f.items() if k != "trace"} for f in flown]))
+        return EXIT_OK
+    cols = [
+        ("mass_t", "mass t"),
+        ("obstacle_clearance_m", "clear m"),
+        ("min_speed_margin_over_v2_mps", "V-V2 min"),
+        ("altitude_overshoot_pct", "h over %"),
+        ("altitude_overshoots", "h overs"),
+        ("speed_overshoot_mps", "V over"),
+        ("speed_overshoots", "V overs"),
+        ("settling_time_s", "settle s"),
+        ("throttle_activity_per_s", "thr act"),
+        ("pitch_activity_dps", "pitch act"),
+    ]
+    print(f"Airborne transients, {args.style}, obstacle 100 m at 1000 m past the runway end")
+    print(" ".join(f"{h:>9s}" for _, h in cols))
+    for f in flown:
+        print(
+            " ".join(
+                f"{'-' if f.get(k) is None else f'{f[k]:.2f}' if isinstance(f[k], float) else str(f[k]):>9s}"
+                for k, _ in cols
+            )
+        )
+    if args.plot:
+        print(f"plot: {args.plot}")
+    return EXIT_OK
+
+
+def cmd_tune_energy(args: argparse.Namespace) -> int:
+    """Search the optimal Kh, Kv and the other gains of the energy control law."""
+    from app.defaults import write_energy_defaults
+    from app.energy import tune
+
+    try:
+        tune_sc = _scenarios(args.scenarios, args.set or [])
+        hold_sc = _scenarios(args.holdout or [], args.set or [])
+    except ScenarioError as exc:
+        return _bad_input(exc.problems)
+    groups = {(s.aircraft, s.procedure.style) for s in tune_sc}
+    results = []
+    for aircraft, style in sorted(groups):
+        ts = [s for s in tune_sc if (s.aircraft, s.procedure.style) == (aircraft, style)]
+        hs = [s for s in hold_sc if (s.aircraft, s.procedure.style) == (aircraft, style)]
+        r = tune(ts, hs, max_evals=args.max_evals)
+        r.update(
+            {"aircraft": aircraft, "style": style, "tuning_runs": len(ts), "held_out_runs": len(hs)}
+        )
+        better = r.get("cost_held_out_optimum", r["cost_tuning_optimum"]) < r.get(
+            "cost_held_out_defaults", r["cost_tuning_defaults"]
+        )
+        r["written"] = bool(args.write and better)
+        if r["written"]:
+            note = f"tuned on {len(ts)} runs; cost held out {r.get('cost_held_out_optimum')} (defaults {r.get('cost_held_out_defaults')})"
+            write_energy_defaults(aircraft, style, r["optimum"], note)
+        results.append(r)
+    if args.json:
+        print(json.dumps(results))
+        return EXIT_OK
+    for r in results:
+        print(
+            f"{r['aircraft']} / {r['style']}: {r['tuning_runs']} tuning runs, {r['held_out_runs']} held out, {r['evaluations']} evaluations"
+        )
+        print(f"  optimum  {r['optimum']}")
+        print(f"  defaults {r['defaults']}")
+        print(
+            f"  cost on tuning runs: optimum {r['cost_tuning_optimum']}, defaults {r['cost_tuning_defaults']}"
+        )
+        if "cost_held_out_optimum" in r:
+            print(
+                f"  cost on held-out runs: optimum {r['cost_held_out_optimum']}, defaults {r['cost_held_out_defaults']}"
+            )
+        print(
+            "  written to the defaults file"
+            if r["written"]
+            else "  not written" + (" (not better held out)" if args.write else "")
+        )
+    return EXIT_OK
+
+
 def make_parser() -> argparse.ArgumentParser:
     """The argument parser of `python -m app`."""
     ap = argparse.ArgumentParser(prog="python -m app", description="Takeoff test stand")
@@ -298,6 +393,22 @@ def make_parser() -> argparse.ArgumentParser:
     t.add_argument("--set", action="append", metavar="KEY=VALUE")
     t.add_argument("--json", action="store_true")
     t.set_defaults(func=cmd_table1)
+    tr = sub.add_parser("transients", help="the paper's Fig. 4: airborne transients")
+    tr.add_argument("--style", choices=["comfortable", "energetic"], default="comfortable")
+    tr.add_argument("--set", action="append", metavar="KEY=VALUE")
+    tr.add_argument("--plot", metavar="FILE.html", help="write altitude and speed plots (HTML)")
+    tr.add_argument("--json", action="store_true")
+    tr.set_defaults(func=cmd_transients)
+    te = sub.add_parser("tune-energy", help="search the energy control gains")
+    te.add_argument("scenarios", nargs="+", help="scenario files, names or folders to tune on")
+    te.add_argument("--holdout", nargs="+", help="scenarios to score the result on")
+    te.add_argument("--set", action="append", metavar="KEY=VALUE")
+    te.add_argument("--max-evals", type=int, default=60)
+    te.add_argument(
+        "--write", action="store_true", help="store the optimum if it beats the defaults held out"
+    )
+    te.add_argument("--json", action="store_true")
+    te.set_defaults(func=cmd_tune_energy)
     return ap
 
 

@@ -38,6 +38,31 @@ def prediction_defaults(aircraft: str, style: str, path: Path = DEFAULTS_PATH) -
     return out
 
 
+def energy_defaults(aircraft: str, style: str, path: Path = DEFAULTS_PATH) -> dict[str, float]:
+    """Energy control gains for an aircraft and procedure: most specific table wins."""
+    en = load_defaults(path).get("energy", {})
+    out: dict[str, float] = {}
+    for node in (en.get("default", {}), en.get(aircraft, {}), en.get(aircraft, {}).get(style, {})):
+        if isinstance(node, dict):
+            out.update(
+                {
+                    k: float(v)
+                    for k, v in node.items()
+                    if isinstance(v, int | float) and not isinstance(v, bool)
+                }
+            )
+    return out
+
+
+def write_energy_defaults(
+    aircraft: str, style: str, gains: dict[str, float], note: str, path: Path = DEFAULTS_PATH
+) -> None:
+    """Store tuned energy control gains for an aircraft and procedure (atomic, others kept)."""
+    data = load_defaults(path)
+    data.setdefault("energy", {}).setdefault(aircraft, {})[style] = {**gains, "note": note}
+    _write(data, path)
+
+
 def _toml_value(v: Any) -> str:
     if isinstance(v, bool):
         return "true" if v else "false"
@@ -61,10 +86,15 @@ def write_prediction_defaults(
     pred = data.setdefault("prediction", {})
     ac = pred.setdefault(aircraft, {})
     ac[style] = {"correction": correction, "coefficients": dict(coefficients), "note": note}
+    _write(data, path)
+
+
+def _write(data: dict[str, Any], path: Path) -> None:
+    """Write the whole defaults file atomically (and check it reads back)."""
     lines = [
         "# The stand's defaults per aircraft and procedure: one source of truth.",
         "# A scenario's own values override these. `python -m app calibrate --write` rewrites",
-        "# the [prediction.*] tables; other sections are kept as they are.",
+        "# the [prediction.*] tables, `python -m app tune-energy --write` the [energy.*] ones.",
         "",
     ]
 

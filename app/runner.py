@@ -201,8 +201,23 @@ def _advisory_summary(pred: Prediction, ser: dict[str, np.ndarray], c: Constants
     }
 
 
+def effective_scenario(sc: Scenario) -> Scenario:
+    """The scenario with the defaults file's energy gains where the scenario sets none."""
+    from app.defaults import energy_defaults
+    from dynamics.scenario import derive
+    from dynamics.takeoff import ENERGY_GAIN_NAMES
+
+    d = energy_defaults(sc.aircraft, sc.procedure.style)
+    fill = {
+        f"energy_control.{k}": v
+        for k, v in d.items()
+        if k in ENERGY_GAIN_NAMES and getattr(sc.energy_control, k) is None
+    }
+    return derive(sc, fill) if fill else sc
+
+
 def run_scenario(sc: Scenario) -> RunResult:
-    """Simulate a scenario headless and assess its monitor."""
-    sim = TakeoffSim(sc)
+    """Simulate a scenario headless (defaults file applied) and assess its monitor."""
+    sim = TakeoffSim(effective_scenario(sc))
     sim.run()
     return assess(sim)

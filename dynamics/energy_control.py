@@ -10,7 +10,7 @@ its own law is not in public sources, so this is the law built here, and why:
 - Throttle channel (total energy): the energy-rate error e_T = (gamma_c + a_c) - n_x drives
   the lever through a PI with anti-windup (the integrator stops while the lever is
   saturated in the error's direction). Comfortable: the lever's top is the take-off thrust
-  set (reduced); energetic: full thrust, and twice the throttle gains ("forces the throttle").
+  set (reduced); energetic: full thrust, and the throttle gains x 1.3 ("forces the throttle").
 - Trajectory channel (energy distribution): e_D = (gamma_c - a_c) - (gamma - dV/dt / g) drives
   a pitch-attitude command through a PI; an inner pitch-attitude loop on the elevator (the
   pilot's) flies it. When the throttle is saturated high, as at take-off thrust, speed is
@@ -20,7 +20,8 @@ its own law is not in public sources, so this is the law built here, and why:
   raised to its top) until the aircraft is within `thrust_reduction_band_m` of the altitude
   setpoint; the climb over the obstacle is flown at take-off thrust, speed on pitch, and
   the throttle channel takes over for the level-off. The band grows with the climb rate
-  (capture_lead_s seconds of climb), so that the pitch can come down in time.
+  (capture_lead_s seconds of climb), so that the pitch can come down in time, but thrust is
+  never reduced below the obstacle top (the thrust-reduction height of the procedure).
 - Limits: lever [idle, top]; pitch [pitch_min, pitch_max]; pitch-command rate; angle of
   attack: pitch <= gamma + (alpha at CLmax - alpha_margin). Bumpless engagement: the
   integrators start from the present pitch and lever. A non-finite input sample holds the
@@ -31,6 +32,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 from dynamics.units import G0_MPS2
 
@@ -69,6 +71,9 @@ class EnergyController:
     lever_top: float
     lever_idle: float = 0.0
     alpha_max_deg: float = 14.0
+    thrust_hold_floor_m: float = (
+        0.0  # take-off thrust is held at least to this height (obstacle top)
+    )
     engaged: bool = False
     theta_cmd_deg: float = 0.0
     lever: float = 0.0
@@ -113,7 +118,7 @@ class EnergyController:
         # throttle channel, PI with anti-windup; take-off thrust held below the reduction height
         # the capture starts early enough for the pitch to come down at its rate limit
         band = max(g.thrust_reduction_band_m, g.capture_lead_s * max(climb_mps, 0.0))
-        hold = h_m < h_cmd_m - band
+        hold = h_m < max(h_cmd_m - band, self.thrust_hold_floor_m)
         bottom = self.lever_top if hold else self.lever_idle
         if hold:
             self._i_t = self.lever_top - self._lever0  # the level-off starts from take-off thrust
@@ -152,3 +157,71 @@ class ClimbProfile:
     h_final_m: float  # altitude setpoint after lift-off (obstacle height + margin)
     v_climb_mps: float  # all engines: V2 + increment (CAS)
     v_oei_mps: float  # an engine out: V2 (CAS)
+
+
+def _crossings(e: list[float], band: float) -> int:
+    """Overshoots of an error sequence: sign changes counted with a dead band (hysteresis)."""
+    n, side = 0, 0
+    for x in e:
+        s = 1 if x > band else -1 if x < -band else 0
+        if s != 0 and side != 0 and s != side:
+            n += 1
+        if s != 0:
+            side = s
+    return n
+
+
+def transient_metrics(
+    t_s: list[float] | Any,
+    h_m: Any,
+    cas_mps: Any,
+    lever: Any,
+    theta_deg: Any,
+    airborne: Any,
+    h_final_m: float,
+    v_cmd_mps: float,
+    band_frac: float = 0.05,
+) -> dict[str, float | int | None]:
+    """Figures of merit of the airborne transients (Fig. 4): overshoots, settling, activity.
+
+    Altitude: the setpoint change is h_final from the runway; overshoot = max(h) - h_final
+    (m and % of the change), overshoots = the times h crosses h_final after first reaching
+    it (2 % dead band), settling = time from lift-off until h stays within band_frac of the
+    change. Speed: overshoot above the commanded speed after first reaching it, and its
+    crossings (0.5 m/s dead band).
+    Activity: mean |d lever/dt| (1/s) and |d theta/dt| (deg/s) in the air.
+    """
+    import numpy as np
+
+    t = np.asarray(t_s, dtype=float)
+    air = np.asarray(airborne, dtype=bool)
+    if air.sum() < 3:
+        return {"altitude_overshoot_m": None}
+    ta, ha, va = t[air], np.asarray(h_m)[air], np.asarray(cas_mps)[air]
+    la, tha = np.asarray(lever)[air], np.asarray(theta_deg)[air]
+    out: dict[str, float | int | None] = {}
+    reached = np.nonzero(ha >= h_final_m)[0]
+    out["altitude_overshoot_m"] = float(max(0.0, ha.max() - h_final_m))
+    out["altitude_overshoot_pct"] = float(
+        100.0 * max(0.0, ha.max() - h_final_m) / max(h_final_m, 1.0)
+    )
+    out["altitude_overshoots"] = (
+        _crossings(list(ha[reached[0] :] - h_final_m), 0.02 * h_final_m) if len(reached) else 0
+    )
+    band = band_frac * h_final_m
+    outside = np.nonzero(np.abs(ha - h_final_m) > band)[0]
+    if len(reached) == 0:
+        out["settling_time_s"] = None
+    elif len(outside) == 0 or outside[-1] + 1 >= len(ta):
+        out["settling_time_s"] = None if len(outside) else 0.0
+    else:
+        out["settling_time_s"] = float(ta[outside[-1] + 1] - ta[0])
+    vr = np.nonzero(va >= v_cmd_mps)[0]
+    out["speed_overshoot_mps"] = float(max(0.0, va[vr[0] :].max() - v_cmd_mps)) if len(vr) else 0.0
+    out["speed_overshoots"] = _crossings(list(va[vr[0] :] - v_cmd_mps), 0.5) if len(vr) else 0
+    dt = np.diff(ta)
+    span = float(ta[-1] - ta[0]) or 1.0
+    out["throttle_activity_per_s"] = float(np.sum(np.abs(np.diff(la))) / span)
+    out["pitch_activity_dps"] = float(np.sum(np.abs(np.diff(tha))) / span)
+    out["airborne_time_s"] = float(np.sum(dt))
+    return out

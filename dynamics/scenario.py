@@ -260,9 +260,12 @@ class EnergyControl(_Strict):
     k_ei_deg: Annotated[
         float | None, Field(ge=0.0, le=100.0, description="pitch I gain, deg/s")
     ] = None
+    capture_lead_s: Annotated[
+        float | None, Field(ge=0.0, le=30.0, description="altitude capture lead, s of climb")
+    ] = None
     altitude_margin_m: Annotated[
         float, Field(ge=0.0, le=500.0, description="altitude setpoint above the obstacle top, m")
-    ] = 50.0
+    ] = 200.0
     rate_every: Annotated[
         int, Field(ge=1, le=12, description="the law runs every N automation steps")
     ] = 1
@@ -294,6 +297,9 @@ class Sim(_Strict):
     seed: Annotated[
         int, Field(ge=0, le=2**31 - 1, description="seed of the run's random draws")
     ] = 0
+    fly_past_obstacle_m: Annotated[
+        float, Field(ge=0.0, le=20_000.0, description="keep flying this far past the obstacle, m")
+    ] = 0.0
 
 
 class Scenario(_Strict):

@@ -26,6 +26,8 @@ from dynamics.scenario import Scenario, derive
 from dynamics.speeds import VSpeeds, clmax, takeoff_speeds
 from dynamics.units import FT_M, G0_MPS2, KMH_MPS, KT_MPS
 
+ENERGY_GAIN_NAMES = ("kh", "kv", "k_tp", "k_ti", "k_ep_deg", "k_ei_deg", "capture_lead_s")
+"""The energy control gains a scenario (or the defaults file) may set."""
 SCREEN_HEIGHT_M = 35.0 * FT_M
 """CS 25.111 screen height, dry runway, m."""
 RUNWAY_HALF_WIDTH_M = 22.5
@@ -242,17 +244,16 @@ class TakeoffSim:
         ecs = self.sc.energy_control
         if not ecs.enabled:
             return
-        given = {
-            k: getattr(ecs, k)
-            for k in ("kh", "kv", "k_tp", "k_ti", "k_ep_deg", "k_ei_deg")
-            if getattr(ecs, k) is not None
-        }
+        given = {k: getattr(ecs, k) for k in ENERGY_GAIN_NAMES if getattr(ecs, k) is not None}
         gains = EnergyGains(**given)
         if self.sc.procedure.style == "energetic":
-            gains = gains.scaled(2.0)
+            gains = gains.scaled(1.3)
         _, alpha_max = clmax(self.at.name, self.flaps_deg, round(self.sc.mass.cg_mac, 3))
         self.pilot.energy = EnergyController(
-            gains, lever_top=self.pilot.s.takeoff_throttle, alpha_max_deg=alpha_max
+            gains,
+            lever_top=self.pilot.s.takeoff_throttle,
+            alpha_max_deg=alpha_max,
+            thrust_hold_floor_m=self.sc.obstacle.height_m,
         )
         self.pilot.profile = ClimbProfile(
             h_final_m=self.sc.obstacle.height_m + ecs.altitude_margin_m,
@@ -521,8 +522,10 @@ class TakeoffSim:
                     "obstacle_strike", f"{-self.obstacle_clearance_m:.1f} m below the obstacle top"
                 )
                 return
-        if self.obstacle_clearance_m is not None and (
-            self.x_energy_m is not None or st.x_m > self.x_obs_m + sc.sim.energy_cap_m
+        if (
+            self.obstacle_clearance_m is not None
+            and (self.x_energy_m is not None or st.x_m > self.x_obs_m + sc.sim.energy_cap_m)
+            and st.x_m >= self.x_obs_m + sc.sim.fly_past_obstacle_m
         ):
             self._finish(
                 "cleared",
