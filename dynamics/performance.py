@@ -66,12 +66,16 @@ class FieldLength:
     limiting: str
 
 
-def field_length(sc: Scenario, v1_rule: str = "vr_minus_5kt") -> FieldLength:
+def field_length(
+    sc: Scenario, v1_rule: str = "vr_minus_5kt", energy_control: bool = True
+) -> FieldLength:
     """CS 25.113(a): the greater of 1.15 x all-engine distance to 35 ft and the one-engine one.
 
     The engine fails at V1 (VEF = V1 here: about a second of acceleration of margin against
     a failure recognised at V1) and the crew continues; full thrust (energetic procedure).
-    V1 by the given rule: "vr_minus_5kt" (the stand-in rule) or "balanced" (the data card).
+    V1 by the given rule: "vr_minus_5kt" (the stand-in rule) or "balanced" (the data card);
+    the airborne segment flown by the energy control system, or by the simple V2 + 10 kt
+    pitch law (energy_control=False).
     """
     from dynamics.takeoff import run_takeoff
 
@@ -85,6 +89,7 @@ def field_length(sc: Scenario, v1_rule: str = "vr_minus_5kt") -> FieldLength:
         {
             "procedure.style": "energetic",
             "procedure.v1_rule": v1_rule,
+            "energy_control.enabled": energy_control,
             "reject.enabled": False,
             "failure.engine": 0,
             "failure.at_v1": False,

@@ -107,6 +107,9 @@ class Pilot:
     profile: ClimbProfile | None = None
     energy_every: int = 1
     _energy_k: int = 0
+    nan_every_s: float | None = None  # fault injection into the energy law's inputs
+    _nan_k: int = 0
+    _t_nan: float = -1e9
 
     def _event(self, name: str, t_s: float) -> None:
         self.events.append((name, t_s))
@@ -155,8 +158,10 @@ class Pilot:
         steer = _clip(steer_deg / self.s.max_steer_deg, -1.0, 1.0)
         return -u, steer
 
-    def _wings(self, st: State) -> float:
-        return _clip(-2.0 * st.phi_rad - 0.8 * st.p_rps, -1.0, 1.0)
+    def _wings(self, st: State, airborne: bool = False) -> float:
+        """Wings level on the ground; in the air a shallow bank (<= 5 deg) holds the runway heading."""
+        phi_c = _clip(-1.5 * st.psi_err_rad, -0.087, 0.087) if airborne else 0.0
+        return _clip(-2.0 * (st.phi_rad - phi_c) - 0.8 * st.p_rps, -1.0, 1.0)
 
     def _elevator_for_pitch(self, st: State, theta_cmd_deg: float, q_cmd_dps: float) -> float:
         qbar_ratio = _clip((st.cas_mps / max(self.s.vr_mps, 1.0)) ** 2, 0.3, 3.0)
@@ -249,14 +254,20 @@ class Pilot:
                 ec.lever_top = s.takeoff_throttle
                 self._energy_k += 1
                 if self._energy_k % self.energy_every == 0:
+                    inputs = [st.h_cg_m, st.cas_mps, st.climb_mps, st.nx]
+                    if self.nan_every_s and (t - self._t_nan) >= self.nan_every_s:
+                        # fault injection: one input a second is not a number, in turn
+                        inputs[self._nan_k % 4] = math.nan
+                        self._nan_k += 1
+                        self._t_nan = t
                     ec.update(
                         self.dt_s * self.energy_every,
-                        st.h_cg_m,
+                        inputs[0],
                         self.profile.h_final_m,
-                        st.cas_mps,
+                        inputs[1],
                         self.profile.v_oei_mps if oei else self.profile.v_climb_mps,
-                        st.climb_mps,
-                        st.nx,
+                        inputs[2],
+                        inputs[3],
                     )
                 theta_c = ec.theta_cmd_deg
                 self.throttle_override = ec.lever
@@ -273,7 +284,7 @@ class Pilot:
                 theta_c = self._theta_cmd_deg
             cmd.elevator = self._elevator_for_pitch(st, theta_c, 0.0)
             cmd.rudder, cmd.steer = self._pedals(st, airborne=True)
-            cmd.aileron = self._wings(st)
+            cmd.aileron = self._wings(st, airborne=True)
             if st.climb_mps > 1.0 and st.h_cg_m > 3.0:
                 if self._t_positive_s is None:
                     self._t_positive_s = t

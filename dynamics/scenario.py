@@ -269,6 +269,10 @@ class EnergyControl(_Strict):
     rate_every: Annotated[
         int, Field(ge=1, le=12, description="the law runs every N automation steps")
     ] = 1
+    nan_every_s: Annotated[
+        float | None,
+        Field(ge=0.1, le=60.0, description="fault injection: one NaN input sample this often, s"),
+    ] = None
 
 
 class Sim(_Strict):

@@ -261,6 +261,7 @@ class TakeoffSim:
             v_oei_mps=self.speeds.v2_mps,
         )
         self.pilot.energy_every = ecs.rate_every
+        self.pilot.nan_every_s = ecs.nan_every_s
 
     def _speeds(self) -> VSpeeds:
         sc = self.sc
