@@ -161,16 +161,26 @@ def write_plot(flown: list[dict[str, Any]], path: str) -> None:
         shared_xaxes=True,
         subplot_titles=("altitude, m", "calibrated airspeed, km/h"),
     )
-    for f in flown:
+    palette = ("#1f77b4", "#2ca02c", "#d62728", "#9467bd", "#ff7f0e", "#8c564b")
+    for k, f in enumerate(flown):
         tr = f["trace"]
         label = f"{f['mass_t']:g} t {f['style']}"
-        fig.add_trace(go.Scatter(x=tr["x_m"], y=tr["h_m"], name=label, mode="lines"), row=1, col=1)
+        line = {"color": palette[k % len(palette)]}
+        fig.add_trace(
+            go.Scatter(
+                x=tr["x_m"], y=tr["h_m"], name=label, mode="lines", line=line, legendgroup=label
+            ),
+            row=1,
+            col=1,
+        )
         fig.add_trace(
             go.Scatter(
                 x=tr["x_m"],
                 y=[v * 3.6 for v in tr["cas_mps"]],
                 name=label,
                 mode="lines",
+                line=line,
+                legendgroup=label,
                 showlegend=False,
             ),
             row=2,

@@ -114,3 +114,34 @@ def test_engagement_is_bumpless_and_limits_hold() -> None:
         th, lev = ec.update(0.0667, 5.0, 3000.0, 60.0, 80.0, 0.0, 0.0)
         assert g.pitch_min_deg - 1e-9 <= th <= g.pitch_max_deg + 1e-9
         assert 0.0 <= lev <= 0.8
+
+
+def test_transients_command_writes_a_self_contained_plot(tmp_path: Path) -> None:
+    """`python -m app transients --json --plot F`: rows for 70/90/105 t, an HTML that loads nothing."""
+    import json
+    import subprocess
+    import sys
+
+    plot = tmp_path / "fig4.html"
+    p = subprocess.run(
+        [sys.executable, "-m", "app", "transients", "--json", "--plot", str(plot)],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    rows = json.loads(p.stdout)
+    assert [r["mass_t"] for r in rows] == [70.0, 90.0, 105.0]
+    for r in rows:
+        for k in (
+            "obstacle_clearance_m",
+            "min_speed_margin_over_v2_mps",
+            "altitude_overshoot_pct",
+            "speed_overshoot_mps",
+            "settling_time_s",
+            "throttle_activity_per_s",
+            "pitch_activity_dps",
+        ):
+            assert r[k] is not None, k
+    html = plot.read_text()
+    assert "plotly" in html and '<script src="http' not in html
