@@ -120,6 +120,10 @@ def format_summary(s: dict[str, Any]) -> str:
         + (" (possible from the start)" if s.get("possible_from_start") else "")
         + f"  true decision point {d('x_dp_true_m')}  error {d('tvv_error_m')}"
         + f"  lead {d('lead_m')} (true {d('lead_true_m')})  reserve at X_TVV {d('runway_reserve_m')}",
+        f"advisory at V1: {s.get('advisory_at_v1')}  stop margin at V1 {d('stop_margin_at_v1_m')}"
+        + (
+            f"  first NO-GO at {d('first_nogo_x_m')}" if s.get("first_nogo_x_m") is not None else ""
+        ),
         f"sim {s['sim_time_s']:.1f} s in {s['wall_time_s']:.2f} s wall, {s['steps']} steps",
     ]
     return "\n".join(lines)
@@ -176,14 +180,20 @@ def _scenarios(refs: list[str], overrides: list[str]) -> list[Scenario]:
     return out
 
 
+def _fit_and_holdout(args: argparse.Namespace) -> tuple[list[Scenario], list[Scenario]]:
+    """The scenarios to fit (tune) on and the held-out ones, --set applied to both."""
+    return _scenarios(args.scenarios, args.set or []), _scenarios(
+        args.holdout or [], args.set or []
+    )
+
+
 def cmd_calibrate(args: argparse.Namespace) -> int:
     """Fit the corrections on runs, report fit and held-out errors, optionally store them."""
     from app.calibrate import KINDS_ALL, calibrate
     from app.defaults import write_prediction_defaults
 
     try:
-        fit_sc = _scenarios(args.scenarios, args.set or [])
-        hold_sc = _scenarios(args.holdout or [], args.set or [])
+        fit_sc, hold_sc = _fit_and_holdout(args)
     except ScenarioError as exc:
         return _bad_input(exc.problems)
     kinds = KINDS_ALL if args.correction == "all" else [args.correction]
@@ -305,8 +315,7 @@ def cmd_tune_energy(args: argparse.Namespace) -> int:
     from app.energy import tune
 
     try:
-        tune_sc = _scenarios(args.scenarios, args.set or [])
-        hold_sc = _scenarios(args.holdout or [], args.set or [])
+        tune_sc, hold_sc = _fit_and_holdout(args)
     except ScenarioError as exc:
         return _bad_input(exc.problems)
     groups = {(s.aircraft, s.procedure.style) for s in tune_sc}
