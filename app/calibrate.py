@@ -100,6 +100,20 @@ def calibrate(
 
     Without held-out scenarios, each run is scored by a fit on all the others (leave one out).
     """
+    fit_groups = {(s.aircraft, s.procedure.style) for s in fit_scenarios}
+    stray = [s.name for s in holdout_scenarios if (s.aircraft, s.procedure.style) not in fit_groups]
+    if stray:
+        raise ValueError(
+            f"--holdout: {', '.join(stray)} match no fitting (aircraft, procedure) group; "
+            f"allowed groups: {', '.join(f'{a}/{st}' for a, st in sorted(fit_groups))}"
+        )
+    for grp in fit_groups:
+        n = sum((s.aircraft, s.procedure.style) == grp for s in fit_scenarios)
+        has_hold = any((s.aircraft, s.procedure.style) == grp for s in holdout_scenarios)
+        if n < 2 and not has_hold:
+            raise ValueError(
+                f"{grp[0]}/{grp[1]}: leave-one-out needs at least 2 fitting runs; give --holdout"
+            )
     all_sc = fit_scenarios + holdout_scenarios
     runs = simulate_all(all_sc, workers)
     fit_runs, hold_runs = runs[: len(fit_scenarios)], runs[len(fit_scenarios) :]

@@ -31,6 +31,9 @@ def resolve_scenario_path(ref: str) -> Path:
     for cand in (SCENARIOS_DIR / ref, SCENARIOS_DIR / f"{ref}.toml"):
         if cand.resolve().is_relative_to(SCENARIOS_DIR.resolve()) and cand.is_file():
             return cand
+    if "/" not in ref and "\\" not in ref and ".." not in ref:
+        for cand in sorted(SCENARIOS_DIR.glob(f"*/{ref.removesuffix('.toml')}.toml")):
+            return cand
     raise ScenarioError(
         [f"scenario {ref!r}: no such file, and no scenario of that name in {SCENARIOS_DIR}"]
     )
@@ -86,6 +89,8 @@ def cmd_run(args: argparse.Namespace) -> int:
             "scenario_hash": sc.content_hash(),
             "seed": sc.sim.seed,
             "units": "SI; column suffixes give units (_m, _mps, _deg, _n, _s); nx in g",
+            "phase_codes": "0 hold, 1 roll, 2 rotate, 3 airborne, 4 reject, 5 stopped",
+            "advisory_codes": "0 not judging, 1 GO, 2 NO-GO, 3 GO past V1, 4 GO past V1 energy short, 5 NO-GO acceleration below the card",
         }
         write_series(Path(args.out), res.series, prov)
     if args.json:
@@ -114,7 +119,8 @@ def format_summary(s: dict[str, Any]) -> str:
         f"outcome: {s['outcome']}  ({s['outcome_reason']})",
         f"V1 {sp('v1_mps')}   VR {sp('vr_mps')}   V2 {sp('v2_mps')}  (CAS)",
         f"X_V1 {d('x_v1_m')}  X_VR {d('x_vr_m')}  lift-off {d('x_liftoff_m')} at {sp('v_liftoff_mps')}",
-        f"35 ft at {d('x_35ft_m')}  obstacle at {d('x_obstacle_m')} cleared by {d('obstacle_clearance_m')}",
+        f"35 ft at {d('x_35ft_m')}  obstacle at {d('x_obstacle_m')}, clearance {d('obstacle_clearance_m')}"
+        + (" (below its top)" if (s.get("obstacle_clearance_m") or 0.0) < 0 else ""),
         f"energy point (truth) {d('x_energy_m')}  min speed after 35 ft {sp('min_speed_after_35ft_mps')}",
         f"monitor ({s.get('correction')}): X_TVV {d('x_tvv_m')}"
         + (" (possible from the start)" if s.get("possible_from_start") else "")
@@ -148,6 +154,10 @@ def cmd_list(args: argparse.Namespace) -> int:
     print("scenarios:")
     for p in sorted(SCENARIOS_DIR.glob("*.toml")):
         print(f"  {p.stem}")
+    for sub in sorted(q for q in SCENARIOS_DIR.iterdir() if q.is_dir()):
+        names = sorted(p.stem for p in sub.glob("*.toml"))
+        if names:
+            print(f"  {sub.name}/: {', '.join(names)}")
     return EXIT_OK
 
 
@@ -197,7 +207,10 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
     except ScenarioError as exc:
         return _bad_input(exc.problems)
     kinds = KINDS_ALL if args.correction == "all" else [args.correction]
-    groups = calibrate(fit_sc, hold_sc, kinds, workers=args.workers)
+    try:
+        groups = calibrate(fit_sc, hold_sc, kinds, workers=args.workers)
+    except ValueError as exc:
+        return _bad_input([str(exc)])
     if args.write:
         for g in groups:
             best = next(c for c in g["corrections"] if c["correction"] == g["best"])
@@ -218,12 +231,12 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
             f"{g['aircraft']} / {g['style']}: {len(g['runs'])} fitting runs, held out: {g['held_out_runs'] or 'leave-one-out'}"
         )
         print(
-            f"  {'correction':10s} {'before rms':>10s} {'fit rms':>9s} {'fit max':>9s} {'held rms':>9s} {'held max':>9s}  coefficients"
+            f"  {'correction':10s} {'defaults rms':>12s} {'fit rms':>9s} {'fit max':>9s} {'held rms':>9s} {'held max':>9s}  coefficients"
         )
         for c in g["corrections"]:
             f, h, b = c["fit"], c["held_out"], c["before_defaults"]
             print(
-                f"  {c['correction']:10s} {b['rms_m']!s:>10s} {f['rms_m']!s:>9s} {f['max_abs_m']!s:>9s} "
+                f"  {c['correction']:10s} {b['rms_m']!s:>12s} {f['rms_m']!s:>9s} {f['max_abs_m']!s:>9s} "
                 f"{h['rms_m']!s:>9s} {h['max_abs_m']!s:>9s}  {c['coefficients']}"
             )
         print(
@@ -276,6 +289,10 @@ def cmd_transients(args: argparse.Namespace) -> int:
         scs = _scenarios(refs, args.set or [])
     except ScenarioError as exc:
         return _bad_input(exc.problems)
+    if args.plot:
+        pp = Path(args.plot)
+        if pp.suffix.lower() not in (".html", ".htm") or not pp.parent.exists() or pp.is_dir():
+            return _bad_input([f"--plot {pp}: give an .html file in an existing folder"])
     with ProcessPoolExecutor() as ex:
         flown = list(ex.map(fly, scs))
     if args.plot:

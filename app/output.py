@@ -21,6 +21,8 @@ def check_out_path(path: Path) -> None:
         raise OutputError(f"--out {path}: extension must be .csv or .parquet")
     if not path.parent.exists():
         raise OutputError(f"--out {path}: folder {path.parent} does not exist")
+    if path.is_dir():
+        raise OutputError(f"--out {path}: is a folder; give a file name")
 
 
 def write_series(path: Path, series: dict[str, np.ndarray], provenance: dict[str, Any]) -> None:
@@ -46,6 +48,9 @@ def write_series(path: Path, series: dict[str, np.ndarray], provenance: dict[str
             meta = {b"takeoff_stand": json.dumps(provenance).encode()}
             table = table.replace_schema_metadata({**(table.schema.metadata or {}), **meta})
             pq.write_table(table, tmp)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; a result file is an ordinary file
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):

@@ -108,7 +108,7 @@ def active_time_s(summary: dict[str, Any]) -> float:
 
 
 def _r(v: float | None, n: int = 3) -> float | None:
-    return None if v is None or not math.isfinite(v) else round(float(v), n)
+    return None if v is None or not math.isfinite(v) else round(float(v), n) + 0.0
 
 
 def assess(sim: TakeoffSim) -> RunResult:
@@ -145,7 +145,14 @@ def assess(sim: TakeoffSim) -> RunResult:
     )
     i = pred.i_tvv
     truth_possible = truth.x_dp_true_m is not None and truth.x_dp_true_m <= c.runway_length_m
-    scored = truth_possible and not truth.possible_from_start and pred.x_tvv_m is not None
+    t_fail = next((e["t_s"] for e in s["events"] if e["name"] == "engine_failure"), None)
+    failed_after_call = t_fail is not None and pred.t_tvv_s is not None and t_fail > pred.t_tvv_s
+    scored = (
+        truth_possible
+        and not truth.possible_from_start
+        and pred.x_tvv_m is not None
+        and not failed_after_call
+    )
     tvv_err = pred.x_tvv_m - truth.x_dp_true_m if scored else None  # type: ignore[operator]
     x_v1 = s.get("x_v1_m")
     s.update(
@@ -158,7 +165,11 @@ def assess(sim: TakeoffSim) -> RunResult:
             "truth_possible": truth_possible,
             "tvv_error_m": _r(tvv_err),
             "tvv_scored": scored,
-            "truth_note": truth.reason,
+            "truth_note": (
+                "an engine failed after the takeoff-possible call: the truth changed, not scored"
+                if failed_after_call
+                else truth.reason
+            ),
             "lead_m": _r(x_v1 - pred.x_tvv_m)
             if x_v1 is not None and pred.x_tvv_m is not None
             else None,
@@ -191,13 +202,16 @@ def _advisory_summary(pred: Prediction, ser: dict[str, np.ndarray], c: Constants
     adv = pred.advisory
     before = (pred.active > 0.5) & (ser["tas_mps"] < c.v1_tas_mps)
     idx = np.nonzero(before)[0]
-    at_v1 = int(adv[idx[-1]]) if len(idx) else 0
+    reached_v1 = bool(np.any((pred.active > 0.5) & (ser["tas_mps"] >= c.v1_tas_mps)))
+    at_v1 = int(adv[idx[-1]]) if len(idx) and reached_v1 else None
     nogo = np.nonzero(before & ((adv == NO_GO) | (adv == NO_GO_DEFICIT)))[0]
     return {
-        "advisory_at_v1": ADVISORY_TEXT[at_v1],
+        "advisory_at_v1": ADVISORY_TEXT[at_v1] if at_v1 is not None else None,
         "first_nogo_x_m": _r(float(ser["x_m"][nogo[0]])) if len(nogo) else None,
         "first_nogo_t_s": _r(float(ser["t_s"][nogo[0]])) if len(nogo) else None,
-        "stop_margin_at_v1_m": _r(float(pred.stop_margin_m[idx[-1]])) if len(idx) else None,
+        "stop_margin_at_v1_m": _r(float(pred.stop_margin_m[idx[-1]]))
+        if at_v1 is not None
+        else None,
     }
 
 
