@@ -579,7 +579,9 @@ class FlightModel:
             h_cg_m=h_cg - self.h_cg_rest_m,
             h_low_m=max(0.0, low),
             tas_mps=tas,
-            cas_mps=vc_kts * KT_MPS,
+            # the pitot reads the airspeed along the body axis: a crosswind's side component
+            # is not airspeed to the wing (JSBSim's vc is the whole air-velocity vector)
+            cas_mps=vc_kts * KT_MPS * (u / vt if vt > 1.0 else 1.0),
             gs_mps=vn * c + ve * s,
             vy_mps=-vn * s + ve * c,
             climb_mps=-vd_fps * FT_M,

@@ -68,6 +68,8 @@ class PilotSettings:
     takeoff_trim: float = 0.0  # stabilizer setting for the take-off (from the CG)
 
 
+OEI_PITCH_REDUCTION_DEG = 2.0
+"""With an engine out the crew rotates to an attitude this much lower than with all engines."""
 PEDAL_STEER_DEG = 7.0
 """Nosewheel angle at full rudder pedal, deg (pedal steering of transport aircraft)."""
 TILLER_MPS = 15.0
@@ -230,6 +232,8 @@ class Pilot:
 
         if self.phase == Phase.ROTATE:
             target = min(s.takeoff_pitch_deg, s.tail_strike_pitch_deg - 1.5)
+            if self.failed:  # one engine out: a lower initial attitude, to reach V2 by 35 ft
+                target -= OEI_PITCH_REDUCTION_DEG
             self._theta_cmd_deg = min(target, self._theta_cmd_deg + s.rotation_rate_dps * self.dt_s)
             q_cmd = s.rotation_rate_dps if self._theta_cmd_deg < target else 0.0
             cmd.elevator = self._elevator_for_pitch(st, self._theta_cmd_deg, q_cmd)
