@@ -144,8 +144,8 @@ def test_cs25_113_takeoff_distance_near_published_1800m() -> None:
     """CS 25.113 takeoff distance at 103 t, ISA SL, dry within 10 % of the published 1800 m.
 
     With V1 = VR - 5 kt and the simple V2 + 10 kt climb law: the set-up the criterion was
-    written for. The balanced-field V1 of the data card (1544 m) and the energy control
-    system in the air (1614 m, -10.3 %) both give shorter distances: reported in the notes.
+    written for (1852 m). The energy control system in the air gives 1855 m; the data card,
+    whose balanced V1 is capped at VR, 1622 m: reported in the notes.
     """
     fl = field_length(
         scenario(mass__gross_kg=103_000.0), v1_rule="vr_minus_5kt", energy_control=False
