@@ -31,7 +31,7 @@ its own law is not in public sources, so this is the law built here, and why:
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 from dynamics.units import G0_MPS2
@@ -82,7 +82,6 @@ class EnergyController:
     _theta0_deg: float = 0.0
     _lever0: float = 0.0
     saturated: bool = False
-    log: list[tuple[float, float, float, float, float]] = field(default_factory=list)
 
     def engage(self, theta_deg: float, lever: float) -> None:
         """Bumpless engagement: start from the present pitch and lever."""

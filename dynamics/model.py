@@ -31,6 +31,7 @@ class Contact:
     y_m: float
     z_m: float
     brake_group: str
+    max_steer_deg: float = 0.0
 
 
 def _length_m(el: ET.Element | None, default_unit: str = "IN") -> float:
@@ -65,6 +66,7 @@ def read_contacts(xml_path: Path) -> list[Contact]:
                 y_m=y,
                 z_m=z,
                 brake_group=(c.findtext("brake_group") or "NONE").strip().upper(),
+                max_steer_deg=abs(float(c.findtext("max_steer") or 0.0)),
             )
         )
     return out

@@ -103,7 +103,6 @@ class Pilot:
     events: list[tuple[str, float]] = field(default_factory=list)
     trim: float | None = None  # present stabilizer command
     _t_now: float = 0.0
-    pitch_override: float | None = None  # external: commanded pitch, deg
     throttle_override: float | None = None  # external: commanded lever
     energy: EnergyController | None = None  # the airborne energy control system
     profile: ClimbProfile | None = None
@@ -275,8 +274,6 @@ class Pilot:
                     )
                 theta_c = ec.theta_cmd_deg
                 self.throttle_override = ec.lever
-            elif self.pitch_override is not None:
-                theta_c = self.pitch_override
             else:
                 # pitch for speed: too fast or accelerating -> more pitch; rate-limited, bounded.
                 # dV/dt from the specific force: g (n_x - sin(gamma)), free of airspeed noise.

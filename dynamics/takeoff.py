@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -101,13 +100,6 @@ class Event:
         }
 
 
-@dataclass
-class Observer:
-    """Something fed the state at every control step (the predictor, the UI)."""
-
-    callback: Callable[[State], None]
-
-
 class TakeoffSim:
     """A takeoff in progress. Build it, call advance() until done, then summary()."""
 
@@ -175,12 +167,11 @@ class TakeoffSim:
                 ),
                 gear_up_delay_s=sc.procedure.gear_up_delay_s,
                 wheelbase_m=float(wheelbase),
-                max_steer_deg=10.0,
+                max_steer_deg=max((c.max_steer_deg for c in contacts), default=0.0) or 10.0,
                 takeoff_trim=at.takeoff_trim_for(sc.mass.cg_mac),
             ),
             dt_s=self.dt_s * sc.sim.control_every,
         )
-        self._max_steer_from_file()
         self._setup_energy_control()
         # geometry of the test
         self.x_end_m = sc.airfield.tora_eff_m
@@ -203,7 +194,6 @@ class TakeoffSim:
         self._rows: list[tuple[float, ...]] = []
         self._series_cache: tuple[int, dict[str, np.ndarray]] | None = None
         self.events: list[Event] = []
-        self.observers: list[Observer] = []
         self.steps = 0
         self.outcome: str | None = None
         self.outcome_reason = ""
@@ -226,19 +216,6 @@ class TakeoffSim:
         self._settle()
 
     # --- set-up helpers -----------------------------------------------------------------------
-    def _max_steer_from_file(self) -> None:
-        import xml.etree.ElementTree as ET
-
-        from dynamics.model import aircraft_xml_path
-
-        root = ET.parse(aircraft_xml_path(self.at)).getroot()
-        best = 0.0
-        for c in root.iter("contact"):
-            t = c.findtext("max_steer")
-            if t:
-                best = max(best, abs(float(t)))
-        self.pilot.s.max_steer_deg = best or 10.0
-
     def _setup_energy_control(self) -> None:
         """The airborne energy control system, with its gains (scenario values over defaults)."""
         ecs = self.sc.energy_control
@@ -380,12 +357,6 @@ class TakeoffSim:
                 {k: arr[:, i] for i, k in enumerate(SERIES_COLUMNS)},
             )
         return self._series_cache[1]
-
-    def latest(self) -> dict[str, float]:
-        """The last recorded sample as a column -> value dict (for live displays)."""
-        if not self._rows:
-            return {}
-        return dict(zip(SERIES_COLUMNS, self._rows[-1], strict=True))
 
     def _failure_due(self, st: State) -> bool:
         f = self.sc.failure
@@ -560,8 +531,6 @@ class TakeoffSim:
             self.state = st
             self._check(st)
             self._prev = st
-            for ob in self.observers:
-                ob.callback(st)
             if self.done:
                 break
             cmd = p.update(st)

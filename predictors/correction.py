@@ -25,7 +25,6 @@ never move its zero), on the whole distance for V1 and VR.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -33,7 +32,6 @@ from numpy.typing import NDArray
 from predictors.energy import (
     G0_MPS2,
     NX_EPS,
-    air_path_to_energy_m,
     ground_path_to_energy_m,
     kinematic_ground_distance_m,
 )
@@ -269,22 +267,3 @@ def corrected_distances(
         return raw
     k = _k_factor(kind, co, smp.v_tas_mps, c.v2_tas_mps)
     return Distances(k * raw.s_m, k * raw.d_v1_m, k * raw.d_vr_m)
-
-
-def air_path_raw_m(c: Constants, smp: Samples) -> Arr:
-    """The paper's S as an air path (no wind conversion), m: for display beside the ground one."""
-    return np.asarray(
-        air_path_to_energy_m(smp.h_m, smp.v_tas_mps, smp.nx_f, c.h_obs_m, c.v2_tas_mps), dtype=float
-    )
-
-
-def coefficient_names(kind: str) -> list[str]:
-    """The tunable coefficients of a correction kind."""
-    return list(DEFAULT_COEFFICIENTS[kind])
-
-
-def describe(kind: str, coef: dict[str, Any]) -> str:
-    """One line: the correction and its coefficients."""
-    return kind + (
-        "" if not coef else " (" + ", ".join(f"{k}={v:.4g}" for k, v in coef.items()) + ")"
-    )
