@@ -162,14 +162,21 @@ def cmd_list(args: argparse.Namespace) -> int:
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
-    """Benchmark the stand against a bare JSBSim loop on the same model."""
-    from app.bench import run_bench
+    """Benchmark the stand against a bare JSBSim loop, and the browser's cost to the session."""
+    from app.bench import browser_figures, run_bench
 
     try:
         sc = build_scenario(args.scenario, args.set or [])
     except ScenarioError as exc:
         return _bad_input(exc.problems)
+    if args.browser_seconds <= 0:
+        return _bad_input([f"--browser-seconds: {args.browser_seconds} (allowed: above 0)"])
     out = run_bench(sc, repeats=args.repeats)
+    out.update(
+        browser_figures(
+            sc, out["realtime_factor"], skip=args.no_browser, seconds=args.browser_seconds
+        )
+    )
     if args.json:
         print(json.dumps(out))
     else:
@@ -376,6 +383,43 @@ def cmd_tune_energy(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+USER_SCENARIOS_DIR = SCENARIOS_DIR / "user"
+"""Where the browser saves the operator's scenarios by default (not tracked by git)."""
+
+
+def cmd_serve(args: argparse.Namespace) -> int:
+    """Start the browser stand with a scenario loaded; runs until Ctrl-C."""
+    from app.library import ScenarioLibrary
+
+    try:
+        from ui.stand import PortBusyError, serve
+    except ImportError as exc:
+        print(
+            f"error: the browser stand needs {exc.name}, which is not installed: pip install -e .",
+            file=sys.stderr,
+        )
+        return EXIT_INTERNAL
+    if not 0 <= args.port <= 65535:
+        return _bad_input([f"--port: {args.port} is not a port (allowed: 0 to 65535)"])
+    try:
+        sc = build_scenario(args.scenario, args.set or [])
+    except ScenarioError as exc:
+        return _bad_input(exc.problems)
+    lib = ScenarioLibrary(SCENARIOS_DIR, Path(args.user_scenarios))
+    try:
+        serve(sc, args.host, args.port, lib)
+    except PortBusyError as exc:
+        print(f"error: {exc.strerror}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except OSError as exc:
+        print(
+            f"error: cannot serve on {args.host}:{args.port}: {exc.strerror or exc}",
+            file=sys.stderr,
+        )
+        return EXIT_BAD_INPUT
+    return EXIT_OK
+
+
 def make_parser() -> argparse.ArgumentParser:
     """The argument parser of `python -m app`."""
     ap = argparse.ArgumentParser(prog="python -m app", description="Takeoff test stand")
@@ -392,6 +436,18 @@ def make_parser() -> argparse.ArgumentParser:
     r.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     r.add_argument("--out", metavar="FILE", help="write the time series (.csv or .parquet)")
     r.set_defaults(func=cmd_run)
+    sv = sub.add_parser("serve", help="start the browser stand (indicator and operator panel)")
+    sv.add_argument("scenario", nargs="?", help="scenario to load (default: embedded defaults)")
+    sv.add_argument("--set", action="append", metavar="KEY=VALUE")
+    sv.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1)")
+    sv.add_argument("--port", type=int, default=8080, help="port (default 8080; 0: any free port)")
+    sv.add_argument(
+        "--user-scenarios",
+        default=str(USER_SCENARIOS_DIR),
+        metavar="DIR",
+        help="folder the browser saves scenarios to (default scenarios/user)",
+    )
+    sv.set_defaults(func=cmd_serve)
     s = sub.add_parser("schema", help="print the scenario JSON Schema")
     s.set_defaults(func=cmd_schema)
     li = sub.add_parser("list", help="list aircraft and scenarios")
@@ -401,6 +457,18 @@ def make_parser() -> argparse.ArgumentParser:
     b.add_argument("--set", action="append", metavar="KEY=VALUE")
     b.add_argument("--repeats", type=int, default=11)
     b.add_argument("--json", action="store_true")
+    b.add_argument(
+        "--no-browser",
+        action="store_true",
+        help="skip the browser figures (the live session headless and with one Chromium)",
+    )
+    b.add_argument(
+        "--browser-seconds",
+        type=float,
+        default=12.0,
+        metavar="S",
+        help="timed full-speed takeoffs of the browser figures, each side (default 12)",
+    )
     b.set_defaults(func=cmd_bench)
     c = sub.add_parser("calibrate", help="fit the prediction corrections on runs")
     c.add_argument("scenarios", nargs="+", help="scenario files, names or folders to fit on")

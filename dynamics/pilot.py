@@ -6,6 +6,11 @@ airborne (pitch for the climb speed, wings level, gear up after positive rate), 
 rejected takeoff (idle, maximum braking, spoilers). The airborne energy control system is
 a separate object that can take over the airborne pitch and throttle channels.
 
+Manual mode (`manual`): a trainee flies the ground run. The trainee's lever (`manual_lever`,
+a fraction of the takeoff thrust lever) releases the brakes and sets the thrust, rotation
+waits for `order_rotate`, a reject for `order_reject`; centreline keeping stays automatic and
+after lift-off the automation flies as in automatic mode.
+
 Sign conventions (JSBSim): elevator -1 = nose up; rudder + = nose left; steer + = nose
 right; aileron + = roll right. Pedal command u here: + = yaw right.
 """
@@ -74,6 +79,11 @@ PEDAL_STEER_DEG = 7.0
 """Nosewheel angle at full rudder pedal, deg (pedal steering of transport aircraft)."""
 TILLER_MPS = 15.0
 """Below this ground speed the pilot steers with the tiller as well, m/s."""
+MANUAL_RELEASE_LEVER = 0.1
+"""Manual mode: a trainee lever (fraction of takeoff thrust) this high releases the brakes."""
+MANUAL_THRUST_SET = 0.9
+"""Manual mode: thrust counts as set once the lever rests at a target at least this fraction
+of the takeoff thrust lever with the engines spooled."""
 
 
 def _clip(v: float, lo: float, hi: float) -> float:
@@ -111,6 +121,10 @@ class Pilot:
     nan_every_s: float | None = None  # fault injection into the energy law's inputs
     _nan_k: int = 0
     _t_nan: float = -1e9
+    manual: bool = False  # a trainee flies the ground run (throttle, rotate, reject)
+    manual_lever: float = 0.0  # the trainee's lever, 0..1 of the takeoff thrust lever
+    rotate_at_s: float | None = None  # ordered rotation (manual mode), s
+    _lifted: bool = False  # manual mode: lift-off seen, the trainee's lever no longer acts
 
     def _event(self, name: str, t_s: float) -> None:
         self.events.append((name, t_s))
@@ -122,10 +136,19 @@ class Pilot:
         self.s.takeoff_throttle = 1.0
         self._event("toga", self._t_now)
 
-    def order_reject(self, t_s: float) -> None:
-        """Start a rejected takeoff at t_s (if still on the ground)."""
+    def order_reject(self, t_s: float) -> bool:
+        """Start a rejected takeoff at t_s, s (if still on the ground); True if taken."""
         if self.phase in (Phase.HOLD, Phase.ROLL, Phase.ROTATE) and self.reject_at_s is None:
             self.reject_at_s = t_s
+            return True
+        return False
+
+    def order_rotate(self, t_s: float) -> bool:
+        """Start the rotation at t_s, s (on the roll, no reject ordered); True if taken."""
+        if self.phase == Phase.ROLL and self.reject_at_s is None and self.rotate_at_s is None:
+            self.rotate_at_s = t_s
+            return True
+        return False
 
     # --- channels -----------------------------------------------------------------------------
     def _pedals(self, st: State, airborne: bool) -> tuple[float, float]:
@@ -195,9 +218,18 @@ class Pilot:
             self.phase = Phase.REJECT
             self._event("reject", t)
 
+        if self.manual and not on_ground and self.phase in (Phase.ROTATE, Phase.AIRBORNE):
+            self._lifted = True
+        manual_ground = self.manual and not self._lifted
+
         if self.phase == Phase.HOLD:
             cmd.brake = 1.0
-            if s.static_takeoff:
+            if self.manual:
+                if self.manual_lever >= MANUAL_RELEASE_LEVER:
+                    self._release(t)  # rolling start: the ROLL block moves the lever
+                else:
+                    self._manual_throttle(st)
+            elif s.static_takeoff:
                 self.lever = min(
                     s.takeoff_throttle,
                     self.lever + self.dt_s * s.takeoff_throttle / s.advance_time_s,
@@ -210,7 +242,9 @@ class Pilot:
                 self._release(t)
 
         if self.phase in (Phase.ROLL, Phase.ROTATE, Phase.AIRBORNE):
-            if self.lever < s.takeoff_throttle:
+            if manual_ground:
+                self._manual_throttle(st)
+            elif self.lever < s.takeoff_throttle:
                 self.lever = min(
                     s.takeoff_throttle,
                     self.lever + self.dt_s / s.advance_time_s,
@@ -224,7 +258,9 @@ class Pilot:
             cmd.aileron = self._wings(st)
             cmd.elevator = 0.0
             self._pitch_i = 0.0
-            if st.cas_mps >= s.vr_mps:
+            if (not self.manual and st.cas_mps >= s.vr_mps) or (
+                self.rotate_at_s is not None and t >= self.rotate_at_s
+            ):
                 self.phase = Phase.ROTATE
                 self._theta_cmd_deg = math.degrees(st.theta_rad)
                 self._event("rotate", t)
@@ -319,6 +355,26 @@ class Pilot:
         cmd.throttle = [0.0 if i in self.failed else lever for i in range(n)]
         cmd.gear_down = self.gear_down
         return cmd
+
+    def _manual_throttle(self, st: State) -> None:
+        """Manual mode: slew the lever to the trainee's target at the procedure's advance rate
+        (both ways); thrust is set once it rests at >= MANUAL_THRUST_SET of takeoff, spooled."""
+        s = self.s
+        target = _clip(self.manual_lever, 0.0, 1.0) * s.takeoff_throttle
+        step = self.dt_s / s.advance_time_s
+        if self.lever < target:
+            self.lever = min(target, self.lever + step)
+        elif self.lever > target:
+            self.lever = max(target, self.lever - step)
+        if not self.thrust_set:
+            spooled = self._spooled(st)  # every step: the N2 rate from consecutive samples
+            if (
+                self.lever == target
+                and target >= MANUAL_THRUST_SET * s.takeoff_throttle
+                and spooled
+            ):
+                self.thrust_set = True
+                self._event("thrust_set", st.t_s)
 
     def _release(self, t: float) -> None:
         self.phase = Phase.ROLL

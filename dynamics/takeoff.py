@@ -20,7 +20,7 @@ from dynamics.energy_control import ClimbProfile, EnergyController, EnergyGains
 from dynamics.environment import Environment
 from dynamics.model import FlightModel, State
 from dynamics.performance import lever_for_thrust_fraction, reduced_thrust_fraction, static_thrust_n
-from dynamics.pilot import Phase, Pilot, PilotSettings, climb_speed_mps
+from dynamics.pilot import MANUAL_RELEASE_LEVER, Phase, Pilot, PilotSettings, climb_speed_mps
 from dynamics.scenario import Scenario, derive
 from dynamics.speeds import VSpeeds, clmax, takeoff_speeds
 from dynamics.units import FT_M, G0_MPS2, KMH_MPS, KT_MPS
@@ -213,6 +213,7 @@ class TakeoffSim:
         self.max_abs_y_ground_m = 0.0
         self.tail_strike = False
         self.wall_time_s = 0.0
+        self._orders: list[str] = []  # trainee orders for the next control step
         self._settle()
 
     # --- set-up helpers -----------------------------------------------------------------------
@@ -348,6 +349,15 @@ class TakeoffSim:
         )
 
     @property
+    def n_rows(self) -> int:
+        """How many time-series samples have been recorded so far."""
+        return len(self._rows)
+
+    def row(self, i: int) -> tuple[float, ...]:
+        """Recorded sample i, one value per column of SERIES_COLUMNS (SI)."""
+        return self._rows[i]
+
+    @property
     def series(self) -> dict[str, np.ndarray]:
         """The recorded time series so far, one array per column of SERIES_COLUMNS (SI)."""
         if self._series_cache is None or self._series_cache[0] != len(self._rows):
@@ -396,6 +406,84 @@ class TakeoffSim:
             and (self.state.cas_mps < self.speeds.v1_mps or r.above_v1)
         ):
             self.pilot.order_reject(self.state.t_s + r.recognition_delay_s)
+
+    # --- the trainee (pilot mode) ---------------------------------------------------------------
+    @property
+    def manual(self) -> bool:
+        """True when a trainee flies the ground run (set_manual)."""
+        return self.pilot.manual
+
+    def set_manual(self, on: bool) -> None:
+        """Manual (trainee) or automatic ground run; only before the first advance()."""
+        if self.state is not None:
+            raise ValueError(
+                "set_manual: the run has already started "
+                f"(t = {self.state.t_s - self.t0_s:.2f} s); choose manual or automatic "
+                "before the first advance()"
+            )
+        self.pilot.manual = bool(on)
+
+    def _need_manual(self, what: str) -> None:
+        if not self.pilot.manual:
+            raise ValueError(
+                f"{what}: the automation flies this run; call set_manual(True) before it starts"
+            )
+
+    def trainee_throttle(self, fraction: float) -> None:
+        """The trainee's throttle lever, fraction 0..1 of takeoff thrust (clipped); manual mode."""
+        self._need_manual("trainee_throttle")
+        f = float(fraction)
+        if not math.isfinite(f):
+            raise ValueError(f"trainee_throttle: {fraction!r} is not a number in 0..1")
+        self.pilot.manual_lever = min(1.0, max(0.0, f))
+
+    def trainee_rotate(self) -> bool:
+        """The trainee rotates, at the next control step; manual mode. True if taken (on the
+        roll, no reject ordered, not yet rotating); otherwise ignored."""
+        self._need_manual("trainee_rotate")
+        p = self.pilot
+        ok = (
+            not self.done
+            and "rotate" not in self._orders
+            and p.phase == Phase.ROLL
+            and p.reject_at_s is None
+            and p.rotate_at_s is None
+        )
+        if ok:
+            self._orders.append("rotate")
+        return ok
+
+    def trainee_reject(self) -> bool:
+        """The trainee rejects the takeoff, at the next control step. True if taken (run
+        started, still on the ground, no reject ordered); otherwise ignored."""
+        p = self.pilot
+        ok = (
+            not self.done
+            and self.state is not None
+            and "reject" not in self._orders
+            and not self._airborne_once
+            and p.phase in (Phase.HOLD, Phase.ROLL, Phase.ROTATE)
+            and p.reject_at_s is None
+        )
+        if ok:
+            self._orders.append("reject")
+        return ok
+
+    def _trainee_step(self, st: State) -> None:
+        """Hand the trainee's orders to the automation and log them at this state."""
+        p = self.pilot
+        if (
+            p.manual
+            and p.manual_lever >= MANUAL_RELEASE_LEVER
+            and "trainee_throttle" not in self._seen
+        ):
+            self._event("trainee_throttle", st)
+        for order in self._orders:
+            if order == "rotate" and p.order_rotate(st.t_s):
+                self._event("trainee_rotate", st)
+            elif order == "reject" and p.order_reject(st.t_s):
+                self._event("trainee_reject", st)
+        self._orders.clear()
 
     def _check(self, st: State) -> None:
         sc = self.sc
@@ -533,7 +621,11 @@ class TakeoffSim:
             self._prev = st
             if self.done:
                 break
+            if p.manual or self._orders:
+                self._trainee_step(st)
             cmd = p.update(st)
+            if "rotate" not in self._seen and p.phase in (Phase.ROTATE, Phase.AIRBORNE):
+                self._event("rotate", st)
             m.command(
                 tuple(cmd.throttle),
                 cmd.elevator,
@@ -557,8 +649,9 @@ class TakeoffSim:
             self._k += 1
             # Between control steps the model runs alone; on the roll, the automation is
             # woken at the model step where VR is reached, so rotation does not wait for the
-            # next control tick (rotation timing independent of the control rate).
-            wake_kts = self._vr_kts if p.phase == Phase.ROLL else None
+            # next control tick (rotation timing independent of the control rate). A trainee
+            # (manual mode) rotates on order, not at VR: no wake.
+            wake_kts = self._vr_kts if p.phase == Phase.ROLL and not p.manual else None
             for _ in range(every):
                 if not run():
                     self._finish("diverged", "JSBSim stopped")
@@ -600,6 +693,7 @@ class TakeoffSim:
             "aircraft": sc.aircraft,
             "outcome": self.outcome,
             "outcome_reason": self.outcome_reason,
+            "pilot_mode": "manual" if self.pilot.manual else "automatic",
             "mass_kg": r(sc.mass.gross_kg, 1),
             "cg_mac": r(self.model_cg, 4),
             "over_mtow": sc.mass.gross_kg > self.at.mtow_kg,

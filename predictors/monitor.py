@@ -295,73 +295,123 @@ class StreamingPredictor:
         gear_up: bool = False,
     ) -> dict[str, float]:
         """One sample in; the present predictions out (SI; inf where unreachable)."""
-        if self._y is None or self._t_prev is None:
-            self._y = nx_measured
-        else:
-            tau = self.cfg.filter_tau_s
-            a = 1.0 - math.exp(-(t_s - self._t_prev) / tau) if tau > 0 else 1.0
-            self._y = self._y + a * (nx_measured - self._y)
-        self._t_prev = t_s
         one = lambda v: np.array([v], dtype=float)  # noqa: E731
-        smp = Samples(
+        self.update_many(
             one(t_s),
             one(x_m),
             one(h_m),
             one(v_tas_mps),
             one(vg_mps),
-            one(self._y),
+            one(nx_measured),
             one(1.0 if on_ground else 0.0),
-            self.cfg.filter_tau_s,
-            one(1.0 if (gear_up and not on_ground) else 0.0),
+            one(1.0 if gear_up else 0.0),
+        )
+        return self.last
+
+    def update_many(
+        self,
+        t_s: Arr,
+        x_m: Arr,
+        h_m: Arr,
+        v_tas_mps: Arr,
+        vg_mps: Arr,
+        nx_measured: Arr,
+        on_ground: Arr,
+        gear_up: Arr,
+        t_active_s: float | None = None,
+    ) -> dict[str, Arr]:
+        """Several consecutive samples in (SI arrays), their predictions out, sample by sample.
+
+        The same numbers as feeding update() one sample at a time; the formulas run once per
+        slice. With t_active_s, thrust_set() is called at the first sample at or after it.
+        """
+        n = len(t_s)
+        nx_f = np.empty(n)
+        act = np.zeros(n)
+        tau = self.cfg.filter_tau_s
+        for i in range(n):
+            t = float(t_s[i])
+            if t_active_s is not None and self.t_thrust_set_s is None and t >= t_active_s - 1e-9:
+                self.thrust_set(t)
+            m = float(nx_measured[i])
+            if self._y is None or self._t_prev is None:
+                self._y = m
+            else:
+                a = 1.0 - math.exp(-(t - self._t_prev) / tau) if tau > 0 else 1.0
+                self._y = self._y + a * (m - self._y)
+            self._t_prev = t
+            nx_f[i] = self._y
+            act[i] = (
+                1.0 if self.t_thrust_set_s is not None and t >= self.t_thrust_set_s - 1e-9 else 0.0
+            )
+        g = np.asarray(on_ground, dtype=float)
+        smp = Samples(
+            np.asarray(t_s, dtype=float),
+            np.asarray(x_m, dtype=float),
+            np.asarray(h_m, dtype=float),
+            np.asarray(v_tas_mps, dtype=float),
+            np.asarray(vg_mps, dtype=float),
+            nx_f,
+            g,
+            tau,
+            ((np.asarray(gear_up) > 0.5) & (g < 0.5)).astype(float),
         )
         raw = corrected_distances("raw", self.c, smp)
         held = None
         if self.cfg.correction == "energy":
             tau0, fresh = thrust_level(self._coef, self.c, smp)
-            if bool(fresh[0]) or self._tau0 is None:
-                self._tau0 = float(tau0[0])
-            held = np.array([self._tau0])
+            carry = self._tau0 if self._tau0 is not None else float(tau0[0])
+            idx = np.maximum.accumulate(np.where(fresh, np.arange(n), -1))
+            held = np.where(idx >= 0, tau0[np.maximum(idx, 0)], carry)
+            self._tau0 = float(held[-1])
         corr = corrected_distances(self.cfg.correction, self.c, smp, self._coef, held)
-        d_corr = float(corr.s_m[0] - self.c.l_obs_m)
-        active = self.t_thrust_set_s is not None and t_s >= self.t_thrust_set_s - 1e-9
-        if active:
-            xp, dp = self._prev if self._prev is not None else (None, None)
-            on_rw = x_m + max(d_corr, 0.0) <= self.c.runway_length_m
-            self.detector.update(t_s, x_m, d_corr, xp, dp, on_rw)
-            self._prev = (x_m, d_corr)
-        d_raw = float(raw.s_m[0] - self.c.l_obs_m)
-        self.last = {
-            "t_s": t_s,
-            "nx_filtered": self._y,
+        d_corr = corr.s_m - self.c.l_obs_m
+        d_raw = raw.s_m - self.c.l_obs_m
+        x = smp.x_m
+        on_rw = x + np.maximum(d_corr, 0.0) <= self.c.runway_length_m
+        possible = np.zeros(n)
+        flags = np.zeros(n)
+        for i in range(n):
+            if act[i] > 0.5:
+                xp, dp = self._prev if self._prev is not None else (None, None)
+                self.detector.update(
+                    float(t_s[i]), float(x[i]), float(d_corr[i]), xp, dp, bool(on_rw[i])
+                )
+                self._prev = (float(x[i]), float(d_corr[i]))
+            possible[i] = 1.0 if self.detector.x_tvv_m is not None else 0.0
+            flags[i] = (
+                1.0
+                if self.deficit.update(
+                    float(t_s[i]),
+                    float(smp.v_tas_mps[i]),
+                    float(nx_f[i]),
+                    tau,
+                    act[i] > 0.5 and g[i] > 0.5,
+                )
+                else 0.0
+            )
+        l_res = self.c.runway_length_m - x - d_corr
+        x_stop = stop_point_m(x, smp.vg_mps, self.c.braking_decel_mps2)
+        out = {
+            "t_s": smp.t_s,
+            "nx_filtered": nx_f,
             "d_raw_m": d_raw,
             "d_corr_m": d_corr,
-            "x_dp_corr_m": x_m + d_corr,
-            "l_res_corr_m": self.c.runway_length_m - x_m - d_corr,
-            "l_res_raw_m": self.c.runway_length_m - x_m - d_raw,
-            "d_v1_corr_m": float(corr.d_v1_m[0]),
-            "d_vr_corr_m": float(corr.d_vr_m[0]),
-            "xg_v1_m": x_m + float(corr.d_v1_m[0]),
-            "xg_vr_m": x_m + float(corr.d_vr_m[0]),
-            "possible": 1.0 if self.detector.x_tvv_m is not None else 0.0,
+            "x_dp_corr_m": x + d_corr,
+            "l_res_corr_m": l_res,
+            "l_res_raw_m": self.c.runway_length_m - x - d_raw,
+            "d_v1_corr_m": corr.d_v1_m,
+            "d_vr_corr_m": corr.d_vr_m,
+            "xg_v1_m": x + corr.d_v1_m,
+            "xg_vr_m": x + corr.d_vr_m,
+            "possible": possible,
+            "x_stop_pred_m": x_stop,
+            "stop_margin_m": self.c.asda_end_m - x_stop,
+            "advisory": advisory_codes(act, smp.v_tas_mps, self.c.v1_tas_mps, l_res, flags),
         }
-        x_stop = float(
-            stop_point_m(np.array([x_m]), np.array([vg_mps]), self.c.braking_decel_mps2)[0]
-        )
-        self.last["x_stop_pred_m"] = x_stop
-        self.last["stop_margin_m"] = self.c.asda_end_m - x_stop
-        flag = self.deficit.update(
-            t_s, v_tas_mps, self._y, self.cfg.filter_tau_s, active and on_ground
-        )
-        self.last["advisory"] = float(
-            advisory_codes(
-                np.array([1.0 if active else 0.0]),
-                np.array([v_tas_mps]),
-                self.c.v1_tas_mps,
-                np.array([self.last["l_res_corr_m"]]),
-                np.array([1.0 if flag else 0.0]),
-            )[0]
-        )
-        return self.last
+        if n:
+            self.last = {k: float(v[-1]) for k, v in out.items()}
+        return out
 
     def events(self) -> dict[str, Any]:
         """The takeoff-possible event so far."""

@@ -1,0 +1,401 @@
+"""The operator panel's fields: which scenario values it edits, and how (no viser here).
+
+The panel edits a draft: the raw scenario dict. Every edit is validated by the same pydantic
+model as a scenario file (`dynamics.scenario.scenario_from_dict`); its messages are mapped
+back to the fields they name, to be shown beside the controls.
+"""
+
+from __future__ import annotations
+
+import copy
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+from dynamics.scenario import Scenario, ScenarioError, field_range, scenario_from_dict
+
+Kind = Literal["number", "dropdown", "checkbox"]
+
+
+def get_dotted(data: dict[str, Any], path: str) -> Any:
+    """The value at a dotted key of a nested dict, or None."""
+    cur: Any = data
+    for p in path.split("."):
+        if not isinstance(cur, dict) or p not in cur:
+            return None
+        cur = cur[p]
+    return cur
+
+
+def set_dotted(data: dict[str, Any], path: str, value: Any) -> None:
+    """Set a dotted key of a nested dict (None removes it: the model's default applies)."""
+    parts = path.split(".")
+    cur = data
+    for p in parts[:-1]:
+        cur = cur.setdefault(p, {})
+    if value is None:
+        cur.pop(parts[-1], None)
+    else:
+        cur[parts[-1]] = value
+
+
+@dataclass
+class FieldSpec:
+    """One control of the operator panel."""
+
+    key: str  # the scenario's dotted key this control stands for (messages name it)
+    label: str
+    kind: Kind = "number"
+    group: str = "Aircraft"
+    options: tuple[str, ...] = ()
+    step: float | None = None
+    hint: str = ""
+    # for controls that are not one plain scenario value: read and write the draft
+    read: Callable[[dict[str, Any], Scenario | None], Any] | None = None
+    write: Callable[[dict[str, Any], Any], None] | None = None
+    also: tuple[str, ...] = ()  # further keys whose messages belong beside this control
+
+    def value(self, draft: dict[str, Any], effective: Scenario | None) -> Any:
+        """The value the control shows for a draft (effective: the validated scenario in effect)."""
+        if self.read is not None:
+            return self.read(draft, effective)
+        v = get_dotted(draft, self.key)
+        if v is None and effective is not None:
+            v = get_dotted(effective.model_dump(mode="python"), self.key)
+        if v is None:
+            v = get_dotted(Scenario().model_dump(mode="python"), self.key)
+        return v
+
+    def apply(self, draft: dict[str, Any], value: Any) -> None:
+        """Write the control's value into the draft."""
+        if self.write is not None:
+            self.write(draft, value)
+        else:
+            set_dotted(draft, self.key, value)
+
+    def range_text(self) -> str:
+        """The allowed range declared on the scenario field, as text ("" if none)."""
+        rng = field_range(tuple(self.key.split(".")))
+        return f"{rng[0]} to {rng[1]}" if rng else ""
+
+
+ENGINE_OPTIONS = ("none", "1 (left)", "2 (right)")
+TRIGGERS = ("at V1", "at time, s", "at speed, km/h", "at position, m")
+_TRIGGER_KEYS = {
+    "at time, s": "failure.at_time_s",
+    "at speed, km/h": "failure.at_speed_kmh",
+    "at position, m": "failure.at_position_m",
+}
+TEMP_MODES = ("ISA deviation", "OAT")
+
+
+def _temp_mode_read(d: dict[str, Any], _e: Scenario | None) -> str:
+    return "OAT" if get_dotted(d, "weather.oat_c") is not None else "ISA deviation"
+
+
+def _temp_mode_write(d: dict[str, Any], v: Any) -> None:
+    t = _temp_read(d, None)
+    if v == "OAT":
+        set_dotted(d, "weather.isa_dev_c", None)
+        set_dotted(d, "weather.oat_c", t)
+    else:
+        set_dotted(d, "weather.oat_c", None)
+        set_dotted(d, "weather.isa_dev_c", 0.0)
+
+
+def _temp_read(d: dict[str, Any], _e: Scenario | None) -> float:
+    oat = get_dotted(d, "weather.oat_c")
+    if oat is not None:
+        return float(oat)
+    v = get_dotted(d, "weather.isa_dev_c")
+    return float(v) if v is not None else 0.0
+
+
+def _temp_write(d: dict[str, Any], v: Any) -> None:
+    if get_dotted(d, "weather.oat_c") is not None:
+        set_dotted(d, "weather.oat_c", v)
+    else:
+        set_dotted(d, "weather.isa_dev_c", v)
+
+
+def _engine_read(d: dict[str, Any], _e: Scenario | None) -> str:
+    e = get_dotted(d, "failure.engine") or 0
+    return ENGINE_OPTIONS[e] if isinstance(e, int) and 0 <= e < len(ENGINE_OPTIONS) else str(e)
+
+
+def _engine_write(d: dict[str, Any], v: Any) -> None:
+    e = ENGINE_OPTIONS.index(v) if v in ENGINE_OPTIONS else 0
+    set_dotted(d, "failure.engine", e or None)
+    if e and _trigger_read(d, None) == "at V1" and not get_dotted(d, "failure.at_v1"):
+        set_dotted(d, "failure.at_v1", True)
+
+
+def _trigger_read(d: dict[str, Any], _e: Scenario | None) -> str:
+    for name, key in _TRIGGER_KEYS.items():
+        if get_dotted(d, key) is not None:
+            return name
+    return "at V1"
+
+
+def _trigger_write(d: dict[str, Any], v: Any) -> None:
+    old = _trigger_value_read(d, None)
+    for key in (*_TRIGGER_KEYS.values(), "failure.at_v1"):
+        set_dotted(d, key, None)
+    if v == "at V1":
+        if get_dotted(d, "failure.engine"):
+            set_dotted(d, "failure.at_v1", True)
+    else:
+        set_dotted(d, _TRIGGER_KEYS[v], old if old is not None else 0.0)
+
+
+def _trigger_value_read(d: dict[str, Any], _e: Scenario | None) -> float | None:
+    for key in _TRIGGER_KEYS.values():
+        v = get_dotted(d, key)
+        if v is not None:
+            return float(v)
+    return 0.0
+
+
+def _trigger_value_write(d: dict[str, Any], v: Any) -> None:
+    name = _trigger_read(d, None)
+    if name in _TRIGGER_KEYS:
+        set_dotted(d, _TRIGGER_KEYS[name], v)
+
+
+def _correction_read(d: dict[str, Any], e: Scenario | None) -> str:
+    v = get_dotted(d, "prediction.correction")
+    if v is not None:
+        return str(v)
+    from app.runner import monitor_config
+
+    return monitor_config(e or Scenario()).correction
+
+
+def _flaps_read(d: dict[str, Any], e: Scenario | None) -> float:
+    v = get_dotted(d, "procedure.flaps_deg")
+    if v is not None:
+        return float(v)
+    from dynamics.catalog import aircraft_type
+
+    return float(aircraft_type((e or Scenario()).aircraft).takeoff_flaps_deg)
+
+
+def _declared_read(key: str) -> Callable[[dict[str, Any], Scenario | None], float]:
+    def read(d: dict[str, Any], e: Scenario | None) -> float:
+        v = get_dotted(d, f"airfield.{key}")
+        if v is not None:
+            return float(v)
+        rl = get_dotted(d, "airfield.runway_length_m")
+        return float(rl if rl is not None else (e or Scenario()).airfield.runway_length_m)
+
+    return read
+
+
+def _coef_field(name: str) -> FieldSpec:
+    key = f"prediction.coefficients.{name}"
+
+    def read(d: dict[str, Any], e: Scenario | None) -> float:
+        v = get_dotted(d, key)
+        if v is not None:
+            return float(v)
+        from app.runner import monitor_config
+
+        sc = e or Scenario()
+        return float(monitor_config(sc).coefficients.get(name, 0.0))
+
+    return FieldSpec(
+        key, name, group="Prediction", read=read, step=0.001, hint=f"correction coefficient {name}"
+    )
+
+
+def _energy_field(name: str, label: str, hint: str) -> FieldSpec:
+    key = f"energy_control.{name}"
+
+    def read(d: dict[str, Any], e: Scenario | None) -> float:
+        v = get_dotted(d, key)
+        if v is not None:
+            return float(v)
+        from app.energy import present_gains
+
+        return float(present_gains(e or Scenario()).get(name, 0.0))
+
+    return FieldSpec(key, label, group="Energy control", read=read, step=0.01, hint=hint)
+
+
+def panel_fields(aircraft: list[str], coefficient_names: list[str]) -> list[FieldSpec]:
+    """The operator panel's controls, in order, grouped (paper Fig. 3)."""
+    f = [
+        FieldSpec("aircraft", "Aircraft", "dropdown", options=tuple(aircraft)),
+        FieldSpec("mass.gross_kg", "Mass, kg", step=100.0),
+        FieldSpec("mass.cg_mac", "CG, fraction of MAC", step=0.01),
+        FieldSpec(
+            "weather.temperature_mode",
+            "Temperature given as",
+            "dropdown",
+            group="Climate",
+            options=TEMP_MODES,
+            read=_temp_mode_read,
+            write=_temp_mode_write,
+            also=("weather.oat_c",),
+        ),
+        FieldSpec(
+            "weather.isa_dev_c",
+            "Temperature, degC",
+            group="Climate",
+            read=_temp_read,
+            write=_temp_write,
+            also=("weather.oat_c",),
+            hint="ISA deviation or OAT, as chosen above",
+        ),
+        FieldSpec("weather.qnh_hpa", "QNH, hPa", group="Climate", step=1.0),
+        FieldSpec("weather.wind_speed_mps", "Wind, m/s", group="Climate", step=1.0),
+        FieldSpec("weather.wind_from_deg", "Wind from, deg", group="Climate", step=10.0),
+        FieldSpec(
+            "weather.turbulence",
+            "Turbulence",
+            "dropdown",
+            group="Climate",
+            options=("none", "light", "moderate", "severe"),
+        ),
+        FieldSpec("airfield.elevation_m", "Elevation, m", group="Airfield", step=10.0),
+        FieldSpec("airfield.runway_length_m", "Runway (TORA), m", group="Airfield", step=50.0),
+        FieldSpec(
+            "airfield.toda_m", "TODA, m", group="Airfield", step=50.0, read=_declared_read("toda_m")
+        ),
+        FieldSpec(
+            "airfield.asda_m", "ASDA, m", group="Airfield", step=50.0, read=_declared_read("asda_m")
+        ),
+        FieldSpec("airfield.runway_heading_deg", "Heading, deg", group="Airfield", step=10.0),
+        FieldSpec(
+            "airfield.surface", "Surface", "dropdown", group="Airfield", options=("dry", "wet")
+        ),
+        FieldSpec("obstacle.height_m", "Obstacle height, m", group="Obstacle", step=5.0),
+        FieldSpec(
+            "obstacle.distance_m", "Obstacle past runway end, m", group="Obstacle", step=50.0
+        ),
+        FieldSpec(
+            "procedure.style",
+            "Procedure",
+            "dropdown",
+            group="Procedure",
+            options=("comfortable", "energetic"),
+        ),
+        FieldSpec("procedure.flaps_deg", "Flaps, deg", group="Procedure", read=_flaps_read),
+        FieldSpec(
+            "procedure.v1_rule",
+            "V1 rule",
+            "dropdown",
+            group="Procedure",
+            options=("balanced", "vr_minus_5kt"),
+        ),
+        FieldSpec(
+            "procedure.climb_speed_increment_kt",
+            "Climb speed above V2, kt",
+            group="Procedure",
+            step=1.0,
+        ),
+        FieldSpec(
+            "procedure.rotation_rate_dps", "Rotation rate, deg/s", group="Procedure", step=0.5
+        ),
+        FieldSpec(
+            "failure.engine",
+            "Engine failure",
+            "dropdown",
+            group="Engine failure",
+            options=ENGINE_OPTIONS,
+            read=_engine_read,
+            write=_engine_write,
+            also=("failure",),
+        ),
+        FieldSpec(
+            "failure.trigger",
+            "Fails",
+            "dropdown",
+            group="Engine failure",
+            options=TRIGGERS,
+            read=_trigger_read,
+            write=_trigger_write,
+        ),
+        FieldSpec(
+            "failure.at_time_s",
+            "Trigger value",
+            group="Engine failure",
+            read=_trigger_value_read,
+            write=_trigger_value_write,
+            also=tuple(_TRIGGER_KEYS.values()),
+            hint="seconds from brake release, km/h CAS or runway metres, as chosen above",
+        ),
+        FieldSpec("reject.enabled", "Reject on failure", "checkbox", group="Engine failure"),
+        FieldSpec(
+            "energy_control.enabled",
+            "Energy control in the air",
+            "checkbox",
+            group="Energy control",
+        ),
+        _energy_field("kh", "Kh, 1/s", "height-error gain of the energy control"),
+        _energy_field("kv", "Kv, 1/s", "speed-error gain of the energy control"),
+        FieldSpec(
+            "prediction.correction",
+            "Correction",
+            "dropdown",
+            group="Prediction",
+            options=("energy", "fixed", "printed", "raw"),
+            read=_correction_read,
+        ),
+        *[_coef_field(n) for n in coefficient_names],
+        FieldSpec(
+            "prediction.sensor",
+            "Accelerometer",
+            "dropdown",
+            group="Prediction",
+            options=("ideal", "mems"),
+        ),
+        FieldSpec("sim.seed", "Seed", group="Prediction", step=1.0),
+    ]
+    return f
+
+
+@dataclass
+class Draft:
+    """The scenario being composed: a raw dict, validated on every edit."""
+
+    data: dict[str, Any]
+    scenario: Scenario | None = None  # the last valid state of the draft
+    problems: list[str] = field(default_factory=list)
+
+    @classmethod
+    def of(cls, sc: Scenario) -> Draft:
+        """A draft holding a valid scenario."""
+        d = cls(sc.model_dump(mode="python", exclude_none=True))
+        d.validate()
+        return d
+
+    def validate(self) -> bool:
+        """Check the draft with the scenario model; True when it is valid."""
+        try:
+            self.scenario = scenario_from_dict(copy.deepcopy(self.data))
+            self.problems = []
+            return True
+        except ScenarioError as exc:
+            self.problems = exc.problems
+            return False
+
+    @property
+    def valid(self) -> bool:
+        """No problems with the present draft."""
+        return not self.problems
+
+    def problems_for(self, spec: FieldSpec) -> list[str]:
+        """The messages that name this control's scenario keys."""
+        keys = (spec.key, *spec.also)
+        out = []
+        for p in self.problems:
+            loc = p.split(":", 1)[0].strip()
+            if any(loc == k or loc.startswith(k + ".") for k in keys):
+                out.append(p)
+        return out
+
+    def unplaced(self, specs: list[FieldSpec]) -> list[str]:
+        """Messages no control claims (shown at the start button)."""
+        placed = {p for s in specs for p in self.problems_for(s)}
+        return [p for p in self.problems if p not in placed]

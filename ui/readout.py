@@ -1,0 +1,182 @@
+"""The indicator's numbers as HTML for the panel: markers, reserve, advisory, callouts, outcome.
+
+Readable without colour: the advisory is a word with a symbol, a reached point says REACHED.
+Each value carries an element id and its SI value as a data attribute (for tests and tools).
+"""
+
+from __future__ import annotations
+
+import html
+import math
+from typing import Any
+
+from app.session import Frame
+from ui.scene import EXAGGERATION
+from ui.units import System, fmt_length, fmt_speed
+
+DISCLAIMER = (
+    "Training and test stand: the aircraft is a stand-in model built from public figures, "
+    "not certified performance data. Do not use for flight planning."
+)
+
+
+def _si(v: float | None) -> str:
+    return "" if v is None or not math.isfinite(v) else f"{v:.3f}"
+
+
+def _row(key: str, label: str, text: str, si: float | None = None, extra: str = "") -> str:
+    return (
+        f'<tr><td style="padding:1px 6px 1px 0">{html.escape(label)}</td>'
+        f'<td id="ro-{key}" data-si="{_si(si)}" style="font-weight:600;text-align:right">'
+        f"{html.escape(text)}{extra}</td></tr>"
+    )
+
+
+def advisory_block(advisory: str) -> str:
+    """The GO / NO-GO advisory: a word and a symbol, colour only as a second cue."""
+    if advisory.startswith("NO-GO"):
+        sym, bg = "&#x2716; STOP", "#c62828"  # heavy X
+    elif advisory.startswith("GO") and "SHORT" in advisory:
+        sym, bg = "&#x26A0; CONTINUE", "#ef6c00"  # warning sign
+    elif advisory.startswith("GO"):
+        sym, bg = "&#x2714; CONTINUE", "#2e7d32"  # heavy check
+    else:
+        sym, bg = "&#x2014; not judging", "#616161"
+    return (
+        f'<div id="ro-advisory" data-advisory="{html.escape(advisory)}" '
+        f'style="background:{bg};color:#fff;font-size:1.25em;font-weight:700;'
+        f'padding:4px 8px;border-radius:4px;margin:2px 0">'
+        f"{html.escape(advisory)} <span style='font-size:0.8em'>{sym}</span></div>"
+    )
+
+
+def readout_html(
+    f: Frame | None,
+    system: System,
+    state: str,
+    acceleration_text: str,
+    summary: dict[str, Any] | None = None,
+    speeds: dict[str, float] | None = None,
+    replay: bool = False,
+) -> str:
+    """The panel's indicator numbers for one frame (summary: the run's after it has finished)."""
+    parts = [f'<div id="ro" data-state="{state}" style="font-size:0.92em">']
+    head = (
+        f"{state.upper()}"
+        + (" (REPLAY)" if replay else "")
+        + f" &middot; time x{acceleration_text}"
+    )
+    parts.append(f'<div id="ro-state" style="margin-bottom:2px">{head}</div>')
+    if f is None:
+        parts.append("<div>No run yet: press <b>Start takeoff</b>.</div>")
+    else:
+        parts.append(advisory_block(f.advisory))
+        if f.callouts:
+            parts.append(
+                f'<div id="ro-callout" style="font-weight:700;letter-spacing:0.05em">'
+                f"&#x25B6; {html.escape(f.callouts[-1])}</div>"
+            )
+        rows = []
+        if f.tvv_reached and f.x_tvv_m is not None:
+            rows.append(
+                _row(
+                    "tvv",
+                    "X_TVV (takeoff possible)",
+                    f"{fmt_length(f.x_tvv_m, system)} REACHED",
+                    f.x_tvv_m,
+                )
+            )
+        else:
+            pred = f.x_dp_pred_m if f.phase in ("hold", "roll") else None
+            rows.append(
+                _row(
+                    "tvv",
+                    "X_TVV (takeoff possible)",
+                    f"{fmt_length(pred, system)} predicted" if pred is not None else "-",
+                    None,
+                )
+            )
+        ground = f.phase in ("hold", "roll")
+        for key, label, x in (
+            ("xg_v1", "XG_V1 (V1 at)", f.xg_v1_m),
+            ("xg_vr", "XG_Vr (Vr at)", f.xg_vr_m),
+        ):
+            rows.append(
+                _row(
+                    key, label, fmt_length(x, system) if ground else "passed", x if ground else None
+                )
+            )
+        rows.append(
+            _row(
+                "l_res",
+                "Runway reserve",
+                fmt_length(f.l_res_m, system) if ground else "-",
+                f.l_res_m,
+            )
+        )
+        rows.append(_row("x", "Position", fmt_length(f.x_m, system), f.x_m))
+        rows.append(_row("cas", "Airspeed (CAS)", fmt_speed(f.cas_mps, system), f.cas_mps))
+        rows.append(_row("h", "Height", fmt_length(f.h_m, system), f.h_m))
+        if speeds:
+            rows.append(
+                _row(
+                    "speeds",
+                    "V1 / VR / V2",
+                    " / ".join(fmt_speed(speeds[k], system) for k in ("v1", "vr", "v2")),
+                )
+            )
+        rows.append(_row("t", "Time", f"{f.t_s:.1f} s", f.t_s))
+        parts.append(f"<table style='width:100%'>{''.join(rows)}</table>")
+    if summary is not None:
+        parts.append(after_run_html(summary, system))
+    parts.append(
+        f"<div style='font-size:0.8em;color:#555;margin-top:3px'>Heights on the profile are drawn "
+        f"x{EXAGGERATION:.0f} (vertical exaggeration).</div>"
+    )
+    parts.append(
+        f"<div id='ro-disclaimer' style='font-size:0.8em;color:#555'>{html.escape(DISCLAIMER)}</div>"
+    )
+    parts.append("</div>")
+    return "".join(parts)
+
+
+def after_run_html(s: dict[str, Any], system: System) -> str:
+    """The outcome and the true points beside the predicted ones, after a run."""
+    out = s.get("outcome") or "-"
+    rows = [
+        _row("outcome", "Outcome", f"{out}"),
+        _row(
+            "tvv_final",
+            "X_TVV predicted",
+            fmt_length(s.get("x_tvv_m"), system),
+            s.get("x_tvv_m"),
+        ),
+        _row(
+            "dp_true",
+            "true decision point",
+            fmt_length(s.get("x_dp_true_m"), system),
+            s.get("x_dp_true_m"),
+        ),
+        _row(
+            "tvv_error",
+            "error (predicted - true)",
+            fmt_length(s.get("tvv_error_m"), system) if s.get("tvv_scored") else "not scored",
+            s.get("tvv_error_m"),
+        ),
+        _row("x_v1", "true V1 point", fmt_length(s.get("x_v1_m"), system), s.get("x_v1_m")),
+        _row("x_vr", "true VR point", fmt_length(s.get("x_vr_m"), system), s.get("x_vr_m")),
+        _row("lead", "lead (X_V1 - X_TVV)", fmt_length(s.get("lead_m"), system), s.get("lead_m")),
+        _row(
+            "clearance",
+            "obstacle clearance",
+            fmt_length(s.get("obstacle_clearance_m"), system),
+            s.get("obstacle_clearance_m"),
+        ),
+        _row("advisory_v1", "advisory at V1", str(s.get("advisory_at_v1") or "-")),
+    ]
+    reason = html.escape(str(s.get("outcome_reason") or ""))
+    return (
+        f"<div id='ro-after' data-outcome='{html.escape(out)}' style='margin-top:4px;"
+        f"border-top:1px solid #999'><b>After the run</b><table style='width:100%'>"
+        f"{''.join(rows)}</table><div style='font-size:0.8em'>{reason}</div></div>"
+    )

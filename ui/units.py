@@ -1,0 +1,74 @@
+"""Display units of the indicator: what a pilot reads (kt, ft) or SI (km/h, m). SI inside."""
+
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+from dynamics.units import FT_M, KT_MPS
+
+System = Literal["pilot", "si"]
+SYSTEMS: tuple[System, ...] = ("pilot", "si")
+SYSTEM_LABELS = {"pilot": "kt / ft", "si": "km/h / m"}
+
+
+def speed_unit(system: System) -> str:
+    """The speed unit's symbol."""
+    return "kt" if system == "pilot" else "km/h"
+
+
+def length_unit(system: System) -> str:
+    """The distance and height unit's symbol."""
+    return "ft" if system == "pilot" else "m"
+
+
+def speed_value(v_mps: float, system: System) -> float:
+    """A speed in the display unit, from m/s."""
+    return v_mps / KT_MPS if system == "pilot" else v_mps * 3.6
+
+
+def length_value(x_m: float, system: System) -> float:
+    """A distance or height in the display unit, from m."""
+    return x_m / FT_M if system == "pilot" else x_m
+
+
+def fmt_speed(v_mps: float | None, system: System) -> str:
+    """A speed as text with its unit ("-" when unknown)."""
+    if v_mps is None or not math.isfinite(v_mps):
+        return "-"
+    return f"{speed_value(v_mps, system):.0f} {speed_unit(system)}"
+
+
+def fmt_length(x_m: float | None, system: System) -> str:
+    """A distance or height as text with its unit ("-" when unknown, "never" when infinite)."""
+    if x_m is None or math.isnan(x_m):
+        return "-"
+    if math.isinf(x_m):
+        return "never" if x_m > 0 else "none"
+    return f"{length_value(x_m, system):.0f} {length_unit(system)}"
+
+
+def tick_step(span: float) -> float:
+    """A round tick spacing (1, 2 or 5 times a power of ten) giving 6 to 15 ticks over a span."""
+    if span <= 0:
+        return 1.0
+    raw = span / 10.0
+    p = 10.0 ** math.floor(math.log10(raw))
+    for m in (1.0, 2.0, 5.0, 10.0):
+        if raw <= m * p * 1.5:
+            return m * p
+    return 10.0 * p
+
+
+def runway_ticks(x_from_m: float, x_to_m: float, system: System) -> list[tuple[float, str]]:
+    """Labelled ticks along the track at round values of the display unit: (x m, label)."""
+    a, b = length_value(x_from_m, system), length_value(x_to_m, system)
+    step = tick_step(b - a)
+    out = []
+    k = math.ceil(a / step - 1e-9)
+    while k * step <= b + 1e-9:
+        v = k * step
+        x_m = v * FT_M if system == "pilot" else v
+        out.append((x_m, f"{v:.0f}"))
+        k += 1
+    return out
