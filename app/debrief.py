@@ -59,12 +59,15 @@ def _moment(e: dict[str, Any]) -> dict[str, float]:
     return {"t_s": float(e["t_s"]), "x_m": float(e["x_m"]), "cas_mps": float(e["cas_mps"])}
 
 
-def _sample_at(series: dict[str, np.ndarray], t_s: float) -> int | None:
-    """Index of the last recorded sample at or before t_s, or None."""
+def _sample_at(series: dict[str, np.ndarray], t_s: float, before: bool = False) -> int | None:
+    """Index of the last recorded sample at or before t_s (strictly before: before=True), or None."""
     t = series.get("t_s")
     if t is None or len(t) == 0:
         return None
-    i = int(np.searchsorted(t, t_s + 1e-3, side="right")) - 1  # events are rounded to 0.1 ms
+    if before:  # what the pilot saw when deciding: the sample before the moment itself
+        i = int(np.searchsorted(t, t_s - 1e-3, side="left")) - 1
+    else:
+        i = int(np.searchsorted(t, t_s + 1e-3, side="right")) - 1  # events are rounded to 0.1 ms
     return i if i >= 0 else None
 
 
@@ -97,8 +100,12 @@ def _rotation(
 
 
 def _advisory_at(series: dict[str, np.ndarray], t_s: float) -> dict[str, Any]:
-    """The monitor's advisory (code, text), runway reserve and stop margin (m) at t_s."""
-    i = _sample_at(series, t_s)
+    """The advisory (code, text), runway reserve and stop margin (m) shown just before t_s.
+
+    The last sample before the decision, as the run's own `advisory_at_v1` takes it: at the V1
+    sample itself the advisory has already turned to its past-V1 form.
+    """
+    i = _sample_at(series, t_s, before=True)
     out: dict[str, Any] = {"code": None, "text": None, "l_res_m": None, "stop_margin_m": None}
     if i is None or "advisory" not in series:
         return out

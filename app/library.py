@@ -25,6 +25,8 @@ SHIPPED_TAG, USER_TAG = "shipped", "user"
 def scenario_toml(sc: Scenario) -> str:
     """A scenario as the text of a TOML file (every value explicit; None values left out)."""
     data: dict[str, Any] = sc.model_dump(mode="python", exclude_none=True)
+    if "oat_c" in data.get("weather", {}):  # the OAT is what was set: no ISA deviation beside it
+        data["weather"].pop("isa_dev_c", None)
     head = "# Saved from the takeoff stand's operator panel.\n"
     return head + tomli_w.dumps(data)
 

@@ -129,6 +129,7 @@ class LiveRun:
     h_cmd_m: list[float] = field(default_factory=list)
     v_cmd_mps: list[float] = field(default_factory=list)
     result: RunResult | None = None
+    debrief: dict[str, Any] | None = None  # pilot mode: the trainee's debrief
     error: str | None = None
 
     def __post_init__(self) -> None:
@@ -170,6 +171,10 @@ class LiveRun:
             self._feed()
             if not going:
                 self.result = assess(self.sim)
+                if self.manual:
+                    from app.debrief import debrief
+
+                    self.debrief = debrief(self.result.summary, self.result.series)
                 if self.frames:
                     self.frames[-1].outcome = self.sim.outcome
         except Exception as exc:  # a failed run is an outcome to show, not a crash
@@ -218,8 +223,11 @@ class LiveRun:
             r = rows[k]
             phase = int(r[COL["phase"]])
             airborne = phase == 3
-            self.h_cmd_m.append(prof.h_final_m if (prof is not None and airborne) else math.nan)
-            v_cmd = math.nan
+            # on the ground the command is the runway and the rotation speed; in the air the
+            # energy control's setpoints (or the climb speed of the simple law)
+            # (a reject commands a stop); never NaN, which blanks a uPlot chart
+            self.h_cmd_m.append(prof.h_final_m if (prof is not None and airborne) else 0.0)
+            v_cmd = sim.speeds.vr_mps if phase < 3 else 0.0
             if airborne:
                 v_cmd = (
                     (prof.v_oei_mps if oei else prof.v_climb_mps)

@@ -449,8 +449,10 @@ def format_validation_error(err: ValidationError) -> list[str]:
             rng = field_range(tuple(e["loc"]))
             if rng is not None:
                 allowed = f" (allowed: {rng[0]} to {rng[1]})"
-        given_s = "{...}" if isinstance(given, dict) else repr(given)
-        out.append(f"{loc}: {msg}; given {given_s}{allowed}")
+        if isinstance(given, dict):  # a check of a whole table: its message names the fields
+            out.append(f"{loc}: {msg}{allowed}")
+        else:
+            out.append(f"{loc}: {msg}; given {given!r}{allowed}")
     return out
 
 

@@ -349,6 +349,11 @@ class TakeoffSim:
         )
 
     @property
+    def engine_failed(self) -> bool:
+        """True once an engine has failed in this run (the stand models one failure per run)."""
+        return self._failed
+
+    @property
     def n_rows(self) -> int:
         """How many time-series samples have been recorded so far."""
         return len(self._rows)

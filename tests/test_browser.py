@@ -115,6 +115,8 @@ def test_change_mass_start_and_xtvv_matches_the_cli(browser: Any, stand: StandSe
     expect(page.locator("#ro-dp_true")).to_contain_text(f"{cli['x_dp_true_m']:.0f} m")
     assert after.get_attribute("data-outcome") == cli["outcome"]
     shot(page, "3_after_run")
+    page.get_by_text("Airspeed CAS, km/h (actual, commanded)").scroll_into_view_if_needed()
+    shot(page, "3b_charts")
     # pilots read knots and feet
     choose(page, "Units", "kt / ft")
     expect(page.locator("#ro-cas")).to_contain_text("kt")

@@ -249,3 +249,18 @@ def test_trainee_throttle_stops_acting_after_liftoff(energy: bool) -> None:
     assert (p.energy is not None and p.energy.engaged) == energy
     sim.run()
     assert sim.outcome == "cleared"
+
+
+def test_debrief_advisory_is_the_one_before_v1() -> None:
+    """An engine failed before V1 and the crew went on: the debrief quotes the advisory of
+    the last sample before V1, the run's own advisory_at_v1 (not the past-V1 form)."""
+    from app.debrief import debrief
+    from app.runner import run_scenario
+    from dynamics.scenario import Scenario, derive
+
+    sc = derive(Scenario(), {"failure.engine": 2, "failure.at_speed_kmh": 170.0})
+    r = run_scenario(sc)
+    d = debrief(r.summary, r.series)
+    assert r.summary["advisory_at_v1"] is not None
+    assert d["decision"]["advisory"]["text"] == r.summary["advisory_at_v1"]
+    assert not r.summary["advisory_at_v1"].startswith("GO (past V1)")

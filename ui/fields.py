@@ -93,14 +93,26 @@ def _temp_mode_read(d: dict[str, Any], _e: Scenario | None) -> str:
     return "OAT" if get_dotted(d, "weather.oat_c") is not None else "ISA deviation"
 
 
+def _isa_c(d: dict[str, Any]) -> float:
+    """ISA temperature at the draft's airfield elevation, degC."""
+    from dynamics.atmosphere import isa_temperature_k
+
+    elev = get_dotted(d, "airfield.elevation_m")
+    return isa_temperature_k(float(elev) if isinstance(elev, int | float) else 0.0) - 273.15
+
+
 def _temp_mode_write(d: dict[str, Any], v: Any) -> None:
-    t = _temp_read(d, None)
-    if v == "OAT":
+    """Switch between ISA deviation and OAT keeping the same air (converted at the elevation)."""
+    oat = get_dotted(d, "weather.oat_c")
+    dev = get_dotted(d, "weather.isa_dev_c")
+    if v == "OAT" and oat is None:
+        dev_c = float(dev) if isinstance(dev, int | float) else 0.0
+        set_dotted(d, "weather.oat_c", round(_isa_c(d) + dev_c, 2))
         set_dotted(d, "weather.isa_dev_c", None)
-        set_dotted(d, "weather.oat_c", t)
-    else:
+    elif v != "OAT" and oat is not None:
+        oat_c = float(oat) if isinstance(oat, int | float) else _isa_c(d)
+        set_dotted(d, "weather.isa_dev_c", round(oat_c - _isa_c(d), 2))
         set_dotted(d, "weather.oat_c", None)
-        set_dotted(d, "weather.isa_dev_c", 0.0)
 
 
 def _temp_read(d: dict[str, Any], _e: Scenario | None) -> float:
@@ -126,6 +138,10 @@ def _engine_read(d: dict[str, Any], _e: Scenario | None) -> str:
 def _engine_write(d: dict[str, Any], v: Any) -> None:
     e = ENGINE_OPTIONS.index(v) if v in ENGINE_OPTIONS else 0
     set_dotted(d, "failure.engine", e or None)
+    if not e:  # no failure: no trigger left to check
+        for key in (*_TRIGGER_KEYS.values(), "failure.at_v1"):
+            set_dotted(d, key, None)
+        return
     if e and _trigger_read(d, None) == "at V1" and not get_dotted(d, "failure.at_v1"):
         set_dotted(d, "failure.at_v1", True)
 
@@ -137,15 +153,20 @@ def _trigger_read(d: dict[str, Any], _e: Scenario | None) -> str:
     return "at V1"
 
 
+TRIGGER_DEFAULTS = {"at time, s": 15.0, "at speed, km/h": 150.0, "at position, m": 500.0}
+"""What a newly chosen trigger starts from (a number of one kind is not one of another)."""
+
+
 def _trigger_write(d: dict[str, Any], v: Any) -> None:
-    old = _trigger_value_read(d, None)
+    if v == _trigger_read(d, None) and (v == "at V1") == bool(get_dotted(d, "failure.at_v1")):
+        return
     for key in (*_TRIGGER_KEYS.values(), "failure.at_v1"):
         set_dotted(d, key, None)
     if v == "at V1":
         if get_dotted(d, "failure.engine"):
             set_dotted(d, "failure.at_v1", True)
     else:
-        set_dotted(d, _TRIGGER_KEYS[v], old if old is not None else 0.0)
+        set_dotted(d, _TRIGGER_KEYS[v], TRIGGER_DEFAULTS[v])
 
 
 def _trigger_value_read(d: dict[str, Any], _e: Scenario | None) -> float | None:
@@ -390,8 +411,14 @@ class Draft:
         keys = (spec.key, *spec.also)
         out = []
         for p in self.problems:
-            loc = p.split(":", 1)[0].strip()
-            if any(loc == k or loc.startswith(k + ".") for k in keys):
+            loc, _, text = p.partition(":")
+            loc = loc.strip()
+            if any(
+                loc == k or loc.startswith(k + ".") for k in keys
+            ) or any(  # a check of the whole table that names this field first
+                k.startswith(loc + ".") and text.strip().startswith(k.rsplit(".", 1)[1])
+                for k in keys
+            ):
                 out.append(p)
         return out
 

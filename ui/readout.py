@@ -61,11 +61,8 @@ def readout_html(
 ) -> str:
     """The panel's indicator numbers for one frame (summary: the run's after it has finished)."""
     parts = [f'<div id="ro" data-state="{state}" style="font-size:0.92em">']
-    head = (
-        f"{state.upper()}"
-        + (" (REPLAY)" if replay else "")
-        + f" &middot; time x{acceleration_text}"
-    )
+    speed = "full speed" if acceleration_text == "max" else f"x{acceleration_text}"
+    head = f"{state.upper()}" + (" (REPLAY)" if replay else "") + f" &middot; time {speed}"
     parts.append(f'<div id="ro-state" style="margin-bottom:2px">{head}</div>')
     if f is None:
         parts.append("<div>No run yet: press <b>Start takeoff</b>.</div>")
@@ -97,13 +94,17 @@ def readout_html(
                 )
             )
         ground = f.phase in ("hold", "roll")
+        stopping = f.phase in ("reject", "stopped")
         for key, label, x in (
             ("xg_v1", "XG_V1 (V1 at)", f.xg_v1_m),
             ("xg_vr", "XG_Vr (Vr at)", f.xg_vr_m),
         ):
             rows.append(
                 _row(
-                    key, label, fmt_length(x, system) if ground else "passed", x if ground else None
+                    key,
+                    label,
+                    fmt_length(x, system) if ground else "-" if stopping else "passed",
+                    x if ground else None,
                 )
             )
         rows.append(
@@ -115,7 +116,9 @@ def readout_html(
             )
         )
         rows.append(_row("x", "Position", fmt_length(f.x_m, system), f.x_m))
-        rows.append(_row("cas", "Airspeed (CAS)", fmt_speed(f.cas_mps, system), f.cas_mps))
+        rows.append(  # a pitot reads nothing in a tailwind at a standstill
+            _row("cas", "Airspeed (CAS)", fmt_speed(max(f.cas_mps, 0.0), system), f.cas_mps)
+        )
         rows.append(_row("h", "Height", fmt_length(f.h_m, system), f.h_m))
         if speeds:
             rows.append(
@@ -179,4 +182,20 @@ def after_run_html(s: dict[str, Any], system: System) -> str:
         f"<div id='ro-after' data-outcome='{html.escape(out)}' style='margin-top:4px;"
         f"border-top:1px solid #999'><b>After the run</b><table style='width:100%'>"
         f"{''.join(rows)}</table><div style='font-size:0.8em'>{reason}</div></div>"
+    )
+
+
+def pilot_html(f: Frame | None, system: System, speeds: dict[str, float] | None) -> str:
+    """The trainee's view in the Pilot tab: airspeed against V1 / VR / V2, advisory, callout."""
+    if f is None:
+        return "<div id='pilot-ro'>Start pilot mode, then open the throttle.</div>"
+    sp = " / ".join(fmt_speed(speeds[k], system) for k in ("v1", "vr", "v2")) if speeds else "-"
+    call = html.escape(f.callouts[-1]) if f.callouts else "&nbsp;"
+    return (
+        f"<div id='pilot-ro'>{advisory_block(f.advisory)}"
+        f"<div style='font-size:1.6em;font-weight:700' id='pilot-cas'>"
+        f"{fmt_speed(max(f.cas_mps, 0.0), system)}</div>"
+        f"<div>V1 / VR / V2: <b>{sp}</b></div>"
+        f"<div style='font-weight:700;letter-spacing:0.05em'>&#x25B6; {call}</div>"
+        f"<div>at {fmt_length(f.x_m, system)}, height {fmt_length(f.h_m, system)}</div></div>"
     )

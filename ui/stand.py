@@ -8,7 +8,6 @@ is the operator, the others see the same run with a read-only panel.
 from __future__ import annotations
 
 import contextlib
-import copy
 import errno
 import math
 import socket
@@ -26,8 +25,8 @@ from app.session import Frame, LiveRun, StandSession
 from dynamics.catalog import known_aircraft
 from dynamics.scenario import Scenario, ScenarioError
 from predictors.correction import full_coefficients
-from ui.fields import Draft, FieldSpec, panel_fields
-from ui.readout import readout_html
+from ui.fields import Draft, FieldSpec, panel_fields, set_dotted
+from ui.readout import pilot_html, readout_html
 from ui.scene import Geometry, IndicatorScene, z_of
 from ui.units import SYSTEM_LABELS, System, length_unit, length_value, speed_unit, speed_value
 
@@ -154,7 +153,6 @@ class StandServer:
         self.replay_playing = False
         self.job: str = ""  # the running coefficient search, if any
         self.job_text = ""
-        self.debrief_lines: list[str] = []
         self.search_evals = 30  # flights the Kh, Kv search may spend
         self.publish_hz = publish_hz
         self.published = 0  # publish ticks so far (for the benchmark)
@@ -251,7 +249,6 @@ class StandServer:
             sc = self.draft.scenario
             self.replay_t = None
             self.replay_playing = False
-            self.debrief_lines = []
         if manual:
             self.session.set_acceleration(1.0)
         try:
@@ -259,6 +256,16 @@ class StandServer:
         except RuntimeError as exc:
             return str(exc)
         return ""
+
+    @property
+    def debrief_lines(self) -> list[str]:
+        """The last pilot-mode run's debrief, as sentences for the trainee."""
+        r = self.session.run if self.session.run is not None else self.session.last
+        if r is None or not r.manual:
+            return []
+        if r.debrief is None:
+            return [f"the run ended without a result: {r.error}"] if r.error else []
+        return [str(x) for x in r.debrief.get("lines", [])]
 
     def replay_run(self) -> LiveRun | None:
         """The run a replay shows: the finished present run, else the previous one."""
@@ -273,26 +280,6 @@ class StandServer:
             labels = v._library_labels()
             if labels:
                 v.file_dd.options = labels
-
-    def watch_debrief(self) -> None:
-        """When the pilot-mode run ends, write its debrief for every browser."""
-
-        def watch() -> None:
-            s = self.session
-            run = s.run
-            if run is None:
-                return
-            while not run.done and s.run is run and not self._stop.is_set():
-                time.sleep(0.1)
-            if run.result is None:
-                self.debrief_lines = [f"the run ended without a result: {run.error}"]
-                return
-            from app.debrief import debrief
-
-            d = debrief(run.result.summary, run.result.series)
-            self.debrief_lines = list(d.get("lines", []))
-
-        threading.Thread(target=watch, name="stand-debrief", daemon=True).start()
 
     def start_search(self, kind: str) -> None:
         """Start a coefficient search on the draft in the background; its result fills the panel."""
@@ -314,9 +301,7 @@ class StandServer:
 
                     res = tune([sc], [], max_evals=self.search_evals)
                     opt = res["optimum"]
-                    new = sc.model_copy(
-                        update={"energy_control": sc.energy_control.model_copy(update=opt)}
-                    )
+                    changes: dict[str, Any] = {f"energy_control.{k}": v for k, v in opt.items()}
                     text = (
                         f"tune-energy: cost {res['cost_tuning_defaults']} -> {res['cost_tuning_optimum']} "
                         f"in {res['evaluations']} flights; gains {opt} set in the panel"
@@ -350,22 +335,18 @@ class StandServer:
                     fit_on = cal
                     out = calibrate(fit_on, hold, [kind_c])[0]
                     coef = {k: float(v) for k, v in out["best_coefficients"].items()}
-                    new = sc.model_copy(
-                        update={
-                            "prediction": sc.prediction.model_copy(
-                                update={"correction": kind_c, "coefficients": coef}
-                            )
-                        }
-                    )
+                    changes = {"prediction.correction": kind_c, "prediction.coefficients": coef}
                     row = out["corrections"][0]
                     text = (
                         f"calibrate ({kind_c}) on {len(fit_on)} runs, held out {len(hold)}: "
                         f"held-out rms {row['held_out'].get('rms_m')} m; coefficients set in the panel"
                     )
-                self.set_draft(
-                    Scenario.model_validate(copy.deepcopy(new.model_dump())), self.loaded_name
-                )
-                self.job_text = text
+                # into the draft as it is now: edits made while the search ran are kept
+                with self.lock:
+                    for k, v in changes.items():
+                        set_dotted(self.draft.data, k, v)
+                    self.draft.validate()
+                self.job_text = text + " (your other edits are kept)"
             except Exception as exc:
                 self.job_text = f"search failed: {type(exc).__name__}: {exc}"
             finally:
@@ -440,6 +421,9 @@ class ClientView:
         self._last_summary_id = 0
         self._editable: list[Any] = []
         self._tick = 0
+        self._last_pilot_html = ""
+        self._geom_drawn: Geometry | None = None
+        self._acc_seen = 8.0
         self._last_key: tuple[Any, ...] = ()
         self._overview_shown = False
         self._camera_set_up = False
@@ -473,6 +457,7 @@ class ClientView:
             )
             self.start_btn.on_click(lambda e: self._guard(e, self._on_start))
             self.start_msg = g.add_markdown("")
+            self.problems_md = g.add_markdown("", visible=False)
             self.accel = g.add_dropdown("Time acceleration", ACCELERATIONS, initial_value="8")
             self.accel.on_update(lambda e: self._guard(e, self._on_accel))
             self.readout = g.add_html(readout_html(None, self.system, "ready", "8"))
@@ -484,7 +469,7 @@ class ClientView:
             with g.add_folder("Replay the last run", expand_by_default=False):
                 self.replay_slider = g.add_slider("Replay at, s", 0.0, 1.0, 0.1, 0.0)
                 self.replay_slider.on_update(lambda e: self._guard(e, self._on_scrub))
-                self._row("Replay", ("Play", "Pause", "Live"), self._on_replay)
+                self._row("Replay", ("Play", "Hold", "Live"), self._on_replay)
         with sc_tab:
             g.add_markdown(
                 "Changes apply to the next start. Each value is checked as in a scenario file."
@@ -519,6 +504,7 @@ class ClientView:
             self.throttle = g.add_slider("Throttle, % of takeoff thrust", 0.0, 100.0, 5.0, 0.0)
             self.throttle.on_update(lambda e: self._guard(e, self._on_throttle))
             self._row("Trainee", ("Rotate", "Reject"), self._on_pilot_action)
+            self.pilot_readout = g.add_html(pilot_html(None, self.system, None))
             self.debrief_md = g.add_markdown("")
         with files_tab:
             labels = self._library_labels()
@@ -657,9 +643,9 @@ class ClientView:
             )
             msg.visible = bool(probs)
         rest = d.unplaced([s for s, _, _ in self.field_handles])
-        if rest:
-            self.start_msg.content = "\n\n".join(f"&#x26A0; {p}" for p in rest)
-        elif not d.problems and self.start_msg.content.startswith("&#x26A0; the scenario"):
+        self.problems_md.content = "\n\n".join(f"&#x26A0; {p}" for p in rest)
+        self.problems_md.visible = bool(rest)
+        if not d.problems and self.start_msg.content.startswith("&#x26A0; the scenario"):
             self.start_msg.content = ""
         self.job_md.content = self.app.job_text
         self.debrief_md.content = "\n".join(f"- {line}" for line in self.app.debrief_lines)
@@ -676,6 +662,10 @@ class ClientView:
         with self.client.atomic():
             acc = app.session.acceleration
             acc_text = "max" if math.isinf(acc) else f"{acc:g}"
+            if acc != self._acc_seen:  # changed elsewhere too (pilot mode, another panel)
+                self._acc_seen = acc
+                if self.accel.value != acc_text and acc_text in ACCELERATIONS:
+                    set_value(self.accel, acc_text)
             speeds = None
             if snap.run is not None:
                 sp = snap.run.sim.speeds
@@ -686,6 +676,10 @@ class ClientView:
             if html_text != self._last_html:
                 self.readout.content = html_text
                 self._last_html = html_text
+            pilot_text = pilot_html(f, self.system, speeds)
+            if pilot_text != self._last_pilot_html:
+                self.pilot_readout.content = pilot_text
+                self._last_pilot_html = pilot_text
             if snap.run is not None and snap.run.done and snap.run.frames:
                 t_end = round(snap.run.frames[-1].t_s, 1)
                 if abs(self.replay_slider.max - t_end) > 1e-6:
@@ -697,7 +691,12 @@ class ClientView:
             deb = "\n".join(f"- {line}" for line in app.debrief_lines)
             if self.debrief_md.content != deb:
                 self.debrief_md.content = deb
-        rebuild = snap.generation != self._gen or self.system != self._system_drawn
+        geom = geometry_of(snap.run, app.draft.scenario)
+        rebuild = (
+            snap.generation != self._gen
+            or self.system != self._system_drawn
+            or geom != self._geom_drawn
+        )
         key = (
             snap.generation,
             snap.n_frames,
@@ -710,8 +709,8 @@ class ClientView:
         self._last_key = key
         with self.client.atomic():
             if rebuild:
-                self._gen, self._system_drawn = snap.generation, self.system
-                self.scene.build(geometry_of(snap.run, app.draft.scenario), self.system)
+                self._gen, self._system_drawn, self._geom_drawn = snap.generation, self.system, geom
+                self.scene.build(geom, self.system)
             if f is None or snap.run is None:
                 self.scene.update(_parked_frame(), self.system, None)
                 self.scene.set_trail(None)
@@ -799,7 +798,21 @@ class ClientView:
 
     def _on_fail_now(self, v: str) -> None:
         engine = 1 if "1" in v else 2
-        self.app.session.fail_engine_now(engine)
+        run = self.app.session.run
+        if run is None or run.done:
+            msg = "no run in progress"
+        elif run.sim.engine_failed:
+            msg = "an engine has already failed in this run: the stand models one failure per run"
+        elif engine > run.sim.at.engines:
+            msg = f"the {run.sim.at.name} has {run.sim.at.engines} engines"
+        else:
+            self.app.session.fail_engine_now(engine)
+            if run.sim.sc.failure.engine:
+                msg = f"engine {engine} failed now; the scenario's planned failure will not come"
+            else:
+                msg = ""
+        if msg:
+            self.client.add_notification("Fail now", msg, auto_close_seconds=5.0)
 
     def _on_scrub(self, e: Any) -> None:
         if self.app.replay_run() is None:
@@ -811,7 +824,7 @@ class ClientView:
         app = self.app
         if v == "Live":
             app.replay_t, app.replay_playing = None, False
-        elif v == "Pause":
+        elif v == "Hold":
             app.replay_playing = False
         elif app.replay_run() is not None:
             if app.replay_t is None or app.replay_t >= self.replay_slider.max - 0.05:
@@ -824,10 +837,12 @@ class ClientView:
         self.start_msg.content = f"&#x26A0; {msg}" if msg else "pilot mode: set the throttle"
         for v in self.app.views.values():
             set_value(v.throttle, 0.0)
-        self.app.watch_debrief()
 
     def _on_throttle(self, e: Any) -> None:
         frac = float(self.throttle.value) / 100.0
+        for v in list(self.app.views.values()):
+            if v is not self and v.throttle.value != self.throttle.value:
+                set_value(v.throttle, self.throttle.value)
         self.app.session.command(lambda r: _trainee(r, "throttle", frac))
 
     def _on_pilot_action(self, v: str) -> None:
