@@ -55,11 +55,10 @@ def readout_html(
     system: System,
     state: str,
     acceleration_text: str,
-    summary: dict[str, Any] | None = None,
     speeds: dict[str, float] | None = None,
     replay: bool = False,
 ) -> str:
-    """The panel's indicator numbers for one frame (summary: the run's after it has finished)."""
+    """The panel's live indicator numbers for one frame (see static_html for the rest)."""
     parts = [f'<div id="ro" data-state="{state}" style="font-size:0.92em">']
     speed = "full speed" if acceleration_text == "max" else f"x{acceleration_text}"
     head = f"{state.upper()}" + (" (REPLAY)" if replay else "") + f" &middot; time {speed}"
@@ -130,8 +129,16 @@ def readout_html(
             )
         rows.append(_row("t", "Time", f"{f.t_s:.1f} s", f.t_s))
         parts.append(f"<table style='width:100%'>{''.join(rows)}</table>")
-    if summary is not None:
-        parts.append(after_run_html(summary, system))
+    parts.append("</div>")
+    return "".join(parts)
+
+
+def static_html(summary: dict[str, Any] | None, system: System) -> str:
+    """What changes only between runs: the after-run table, the scale note, the disclaimer.
+
+    Kept apart from the live numbers so that the 30 Hz updates carry only what moves.
+    """
+    parts = [after_run_html(summary, system)] if summary is not None else []
     parts.append(
         f"<div style='font-size:0.8em;color:#555;margin-top:3px'>Heights on the profile are drawn "
         f"x{EXAGGERATION:.0f} (vertical exaggeration).</div>"
@@ -139,7 +146,6 @@ def readout_html(
     parts.append(
         f"<div id='ro-disclaimer' style='font-size:0.8em;color:#555'>{html.escape(DISCLAIMER)}</div>"
     )
-    parts.append("</div>")
     return "".join(parts)
 
 

@@ -26,7 +26,7 @@ from dynamics.catalog import known_aircraft
 from dynamics.scenario import Scenario, ScenarioError
 from predictors.correction import full_coefficients
 from ui.fields import Draft, FieldSpec, panel_fields, set_dotted
-from ui.readout import pilot_html, readout_html
+from ui.readout import pilot_html, readout_html, static_html
 from ui.scene import Geometry, IndicatorScene, z_of
 from ui.units import SYSTEM_LABELS, System, length_unit, length_value, speed_unit, speed_value
 
@@ -421,6 +421,7 @@ class ClientView:
         self._last_summary_id = 0
         self._editable: list[Any] = []
         self._tick = 0
+        self._last_static = ""
         self._last_pilot_html = ""
         self._geom_drawn: Geometry | None = None
         self._acc_seen = 8.0
@@ -461,6 +462,7 @@ class ClientView:
             self.accel = g.add_dropdown("Time acceleration", ACCELERATIONS, initial_value="8")
             self.accel.on_update(lambda e: self._guard(e, self._on_accel))
             self.readout = g.add_html(readout_html(None, self.system, "ready", "8"))
+            self.readout_static = g.add_html(static_html(None, self.system))
             with g.add_folder("Run control", expand_by_default=True):
                 self._row("Time", ("Pause", "Resume", "Step", "Reset"), self._on_run_control)
                 self._row("Fail now", ("Engine 1", "Engine 2"), self._on_fail_now)
@@ -670,13 +672,16 @@ class ClientView:
             if snap.run is not None:
                 sp = snap.run.sim.speeds
                 speeds = {"v1": sp.v1_mps, "vr": sp.vr_mps, "v2": sp.v2_mps}
-            html_text = readout_html(
-                f, self.system, snap.state, acc_text, snap.summary, speeds, snap.replay
-            )
+            html_text = readout_html(f, self.system, snap.state, acc_text, speeds, snap.replay)
             if html_text != self._last_html:
                 self.readout.content = html_text
                 self._last_html = html_text
-            pilot_text = pilot_html(f, self.system, speeds)
+            static_text = static_html(snap.summary, self.system)
+            if static_text != self._last_static:
+                self.readout_static.content = static_text
+                self._last_static = static_text
+            manual = snap.run is not None and snap.run.manual
+            pilot_text = pilot_html(f if manual else None, self.system, speeds)
             if pilot_text != self._last_pilot_html:
                 self.pilot_readout.content = pilot_text
                 self._last_pilot_html = pilot_text
