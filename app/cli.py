@@ -383,6 +383,89 @@ def cmd_tune_energy(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+DEFAULT_DB = ROOT / "results" / "stand.sqlite"
+"""The results database unless --db names another (not tracked by git)."""
+
+
+def cmd_campaign_stats(args: argparse.Namespace) -> int:
+    """The statistical test: random mass and CG, N trials, stored and resumable."""
+    from app.campaign import StatsOptions, run_stats_campaign, stats_summary, tqdm_progress
+    from app.results import ResultsDB
+
+    opt = StatsOptions(
+        trials=args.trials,
+        mass_3sigma_pct=args.mass_3sigma_pct,
+        cg_3sigma_pct=args.cg_3sigma_pct,
+        dist=args.dist,
+        takeoff_data=args.takeoff_data,
+    )
+    problems = opt.check()
+    if args.workers is not None and args.workers < 1:
+        problems.append(f"--workers: {args.workers} (allowed: 1 or more)")
+    if args.seed is not None and not 0 <= args.seed < 2**31 - 1:
+        problems.append(f"--seed: {args.seed} (allowed: 0 to {2**31 - 2})")
+    if problems:
+        return _bad_input(problems)
+    try:
+        sc = build_scenario(args.scenario, args.set or [])
+    except ScenarioError as exc:
+        return _bad_input(exc.problems)
+    db = ResultsDB(Path(args.db))
+    seed = args.seed
+    if seed is None:
+        import secrets
+
+        seed = secrets.randbelow(2**31 - 1)
+        print(f"campaign seed {seed} (drawn; give --seed {seed} to resume)", file=sys.stderr)
+    progress = None if args.no_progress else tqdm_progress(opt.trials)
+    camp = run_stats_campaign(sc, opt, db, seed=seed, workers=args.workers, progress=progress)
+    out = stats_summary(db, camp, zones=(args.zone_inner_sigma, args.zone_outer_sigma))
+    out["db"] = str(args.db)
+    if args.json:
+        print(json.dumps(out))
+    else:
+        print(f"campaign {camp.id} ({camp.scenario_name}, seed {camp.seed}) in {args.db}")
+        print(f"  trials stored {out['stored']}, scored {out['scored']}, failed {out['failed']}")
+        print(f"  outcomes {out['outcomes']}")
+        for k in ("mean", "std", "skewness", "kurtosis"):
+            v = out[k]
+            print(f"  {k:9s} {v['value']:9.3f}  (95 % CI {v['ci_low']:.3f} to {v['ci_high']:.3f})")
+        z = out["zones"]
+        if z:
+            print(f"  zones (sigma {z['sigma_bounds']}): counts {z['counts']}")
+        print(f"  paper: {out['paper']['note']}")
+    return EXIT_OK
+
+
+def cmd_campaign_list(args: argparse.Namespace) -> int:
+    """The campaigns stored in a results database."""
+    from app.results import ResultsDB
+
+    rows = ResultsDB(Path(args.db)).campaigns()
+    if args.json:
+        print(json.dumps(rows))
+    else:
+        for r in rows:
+            print(
+                f"{r['id']}  {r['kind']:6s} {r['created_utc']}  {r['scenario']:28s} "
+                f"seed {r['seed']:<11d} {r['done']}/{r['trials']} stored, {r['ok']} ok"
+            )
+    return EXIT_OK
+
+
+def cmd_campaign_export(args: argparse.Namespace) -> int:
+    """Export a campaign's trials to CSV with its provenance."""
+    from app.results import ResultsDB
+
+    db = ResultsDB(Path(args.db))
+    camp = db.campaign(args.campaign)
+    if camp is None:
+        return _bad_input([f"campaign {args.campaign!r}: not in {args.db} (see `campaign list`)"])
+    n = db.export_csv(camp.id, Path(args.out))
+    print(f"{n} trials of {camp.id} written to {args.out}")
+    return EXIT_OK
+
+
 USER_SCENARIOS_DIR = SCENARIOS_DIR / "user"
 """Where the browser saves the operator's scenarios by default (not tracked by git)."""
 
@@ -448,6 +531,38 @@ def make_parser() -> argparse.ArgumentParser:
         help="folder the browser saves scenarios to (default scenarios/user)",
     )
     sv.set_defaults(func=cmd_serve)
+    ca = sub.add_parser("campaign", help="statistical campaigns, stored in a results database")
+    csub = ca.add_subparsers(dest="campaign_cmd", required=True)
+    cs = csub.add_parser("stats", help="the statistical test: random mass and CG")
+    cs.add_argument("scenario", nargs="?", help="the nominal scenario (default: embedded)")
+    cs.add_argument("--set", action="append", metavar="KEY=VALUE")
+    cs.add_argument("--trials", type=int, default=1000)
+    cs.add_argument("--mass-3sigma-pct", type=float, default=5.0)
+    cs.add_argument("--cg-3sigma-pct", type=float, default=10.0)
+    cs.add_argument("--dist", choices=["normal", "uniform"], default="normal")
+    cs.add_argument(
+        "--takeoff-data",
+        choices=["nominal", "actual"],
+        default="nominal",
+        help="V-speeds of the nominal loading (default) or each trial's own data card",
+    )
+    cs.add_argument("--seed", type=int, default=None, help="default: drawn, printed and stored")
+    cs.add_argument("--db", default=str(DEFAULT_DB), help="results database (SQLite)")
+    cs.add_argument("--workers", type=int, default=None, help="processes (default: every core)")
+    cs.add_argument("--zone-inner-sigma", type=float, default=1.0)
+    cs.add_argument("--zone-outer-sigma", type=float, default=2.0)
+    cs.add_argument("--no-progress", action="store_true")
+    cs.add_argument("--json", action="store_true")
+    cs.set_defaults(func=cmd_campaign_stats)
+    cl = csub.add_parser("list", help="campaigns in the database")
+    cl.add_argument("--db", default=str(DEFAULT_DB))
+    cl.add_argument("--json", action="store_true")
+    cl.set_defaults(func=cmd_campaign_list)
+    ce = csub.add_parser("export", help="a campaign's trials as CSV")
+    ce.add_argument("campaign", help="campaign id (or a unique prefix)")
+    ce.add_argument("--out", required=True, metavar="FILE.csv")
+    ce.add_argument("--db", default=str(DEFAULT_DB))
+    ce.set_defaults(func=cmd_campaign_export)
     s = sub.add_parser("schema", help="print the scenario JSON Schema")
     s.set_defaults(func=cmd_schema)
     li = sub.add_parser("list", help="list aircraft and scenarios")

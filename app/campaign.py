@@ -1,0 +1,305 @@
+"""Statistical campaigns (the paper's Monte Carlo test of the prediction), stored and resumable.
+
+A campaign is a scenario, its options and a seed. Trial i draws its random inputs from its
+own generator, seeded by (seed, i): the draws do not depend on which worker runs it, in
+what order, or whether the campaign was interrupted. The results go to the results
+database one row per trial; the same campaign started again runs only the missing trials.
+
+Takeoff data: by default the crew's V-speeds are those of the nominal loading (the data card
+of the nominal scenario, computed once); the random mass and CG are what the aircraft really
+weighs, unknown to the crew. `takeoff_data = "actual"` gives each trial its own card
+(about 0.4 s more per trial).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import secrets
+import sys
+import time
+from collections.abc import Callable
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from dataclasses import asdict, dataclass
+from typing import Any, Literal
+
+import numpy as np
+
+from app.provenance import code_version
+from app.results import Campaign, ResultsDB, utc_now
+from dynamics.scenario import Scenario, derive, scenario_from_dict
+
+OUTPUT_KEYS = (
+    "outcome",
+    "outcome_reason",
+    "x_tvv_m",
+    "x_dp_true_m",
+    "tvv_error_m",
+    "tvv_scored",
+    "possible_from_start",
+    "x_v1_m",
+    "x_vr_m",
+    "lead_m",
+    "runway_reserve_m",
+    "obstacle_clearance_m",
+    "d_v1_error_at_tvv_m",
+    "d_vr_error_at_tvv_m",
+    "d_v1_error_rms_m",
+    "d_vr_error_rms_m",
+    "cg_mac",
+)
+"""The summary figures stored per trial."""
+FAILED_OUTCOMES = ("diverged",)
+
+
+@dataclass(frozen=True)
+class StatsOptions:
+    """The statistical test's options (the paper's by default)."""
+
+    trials: int = 1000
+    mass_3sigma_pct: float = 5.0
+    cg_3sigma_pct: float = 10.0
+    dist: Literal["normal", "uniform"] = "normal"
+    takeoff_data: Literal["nominal", "actual"] = "nominal"
+
+    def check(self) -> list[str]:
+        """Messages for options out of range (field, value, allowed)."""
+        out = []
+        if not 1 <= self.trials <= 1_000_000:
+            out.append(f"--trials: {self.trials} (allowed: 1 to 1000000)")
+        for name, v, hi in (
+            ("--mass-3sigma-pct", self.mass_3sigma_pct, 30.0),
+            ("--cg-3sigma-pct", self.cg_3sigma_pct, 60.0),
+        ):
+            if not (0.0 <= v <= hi) or math.isnan(v):
+                out.append(f"{name}: {v} (allowed: 0 to {hi})")
+        return out
+
+
+def campaign_id(sc: Scenario, options: dict[str, Any], seed: int, kind: str) -> str:
+    """The key of a campaign: its kind, scenario, options and seed."""
+    blob = json.dumps(
+        {"kind": kind, "scenario": sc.content_hash(), "options": options, "seed": seed},
+        sort_keys=True,
+    )
+    return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+
+def draw_trial(nominal: Scenario, opt: StatsOptions, seed: int, idx: int) -> dict[str, Any]:
+    """Trial idx's random inputs (dotted scenario keys), from its own seeded generator."""
+    rng = np.random.default_rng([seed, idx])
+
+    def dev(three_sigma_frac: float) -> float:
+        sigma = three_sigma_frac / 3.0
+        if opt.dist == "uniform":  # the same sigma: half-width sqrt(3) sigma
+            return float(rng.uniform(-math.sqrt(3.0) * sigma, math.sqrt(3.0) * sigma))
+        return float(rng.normal(0.0, sigma))
+
+    m0, cg0 = nominal.mass.gross_kg, nominal.mass.cg_mac
+    return {
+        "mass.gross_kg": round(m0 * (1.0 + dev(opt.mass_3sigma_pct / 100.0)), 3),
+        "mass.cg_mac": round(cg0 * (1.0 + dev(opt.cg_3sigma_pct / 100.0)), 6),
+        "sim.seed": int(rng.integers(0, 2**31 - 1)),
+    }
+
+
+def run_trial(scenario_json: str, changes: dict[str, Any]) -> dict[str, Any]:
+    """One trial in a worker: its status, reason and the stored figures (never raises)."""
+    from app.runner import run_scenario
+
+    t0 = time.perf_counter()
+    try:
+        sc = derive(scenario_from_dict(json.loads(scenario_json)), changes)
+        s = run_scenario(sc).summary
+        status = "diverged" if s["outcome"] in FAILED_OUTCOMES else "ok"
+        return {
+            "status": status,
+            "reason": s["outcome_reason"] if status != "ok" else "",
+            "outputs": {k: s.get(k) for k in OUTPUT_KEYS},
+            "wall_s": time.perf_counter() - t0,
+        }
+    except Exception as exc:  # recorded with its reason; the campaign goes on
+        return {
+            "status": "error",
+            "reason": f"{type(exc).__name__}: {exc}",
+            "outputs": {},
+            "wall_s": time.perf_counter() - t0,
+        }
+
+
+def trial_scenario(nominal: Scenario, opt: StatsOptions) -> Scenario:
+    """The scenario every trial derives from: the nominal, with the crew's takeoff data fixed."""
+    if opt.takeoff_data == "actual":
+        return nominal
+    from app.runner import effective_scenario
+    from dynamics.takeoff import TakeoffSim
+
+    sim = TakeoffSim(effective_scenario(nominal))  # the nominal card, once
+    sp = sim.speeds
+    return derive(
+        nominal,
+        {
+            "procedure.v1_kmh": round(sp.v1_mps * 3.6, 6),
+            "procedure.vr_kmh": round(sp.vr_mps * 3.6, 6),
+            "procedure.v2_kmh": round(sp.v2_mps * 3.6, 6),
+        },
+    )
+
+
+Progress = Callable[[int, int], None]
+
+
+def run_stats_campaign(
+    nominal: Scenario,
+    opt: StatsOptions,
+    db: ResultsDB,
+    seed: int | None = None,
+    workers: int | None = None,
+    progress: Progress | None = None,
+    stop_after: int | None = None,
+) -> Campaign:
+    """Run (or resume) a statistical campaign to its last trial; returns its header.
+
+    stop_after: record at most that many new trials, then return (tests of resumption).
+    """
+    seed = secrets.randbelow(2**31 - 1) if seed is None else seed
+    options = asdict(opt)
+    cid = campaign_id(nominal, options, seed, "stats")
+    camp = db.campaign(cid)
+    if camp is None:
+        base = trial_scenario(nominal, opt)
+        camp = db.open_campaign(
+            Campaign(
+                cid,
+                "stats",
+                utc_now(),
+                nominal.name,
+                nominal.content_hash(),
+                base.model_dump_json(),
+                options,
+                seed,
+                opt.trials,
+                code_version(),
+            )
+        )
+    todo = [i for i in range(camp.trials) if i not in db.done_indices(cid)]
+    if stop_after is not None:
+        todo = todo[:stop_after]
+    done = camp.trials - len([i for i in range(camp.trials) if i not in db.done_indices(cid)])
+    if progress:
+        progress(done, camp.trials)
+    if not todo:
+        return camp
+    n_workers = max(1, workers or os.cpu_count() or 1)
+    draws = {i: draw_trial(nominal, opt, seed, i) for i in todo}
+
+    def store(i: int, res: dict[str, Any]) -> None:
+        nonlocal done
+        row = {"seed": draws[i]["sim.seed"], "inputs": draws[i], **res}
+        if db.record(camp, i, row):
+            done += 1
+        if progress:
+            progress(done, camp.trials)
+
+    if n_workers == 1:
+        for i in todo:
+            store(i, run_trial(camp.scenario_json, draws[i]))
+        return camp
+    with ProcessPoolExecutor(max_workers=n_workers) as ex:
+        pending: dict[Future[dict[str, Any]], int] = {}
+        it = iter(todo)
+        for i in it:  # keep every worker busy with a small queue, no more
+            pending[ex.submit(run_trial, camp.scenario_json, draws[i])] = i
+            if len(pending) >= 2 * n_workers:
+                break
+        while pending:
+            finished, _ = wait(pending, return_when=FIRST_COMPLETED)
+            for fut in finished:
+                i = pending.pop(fut)
+                store(i, fut.result())
+                nxt = next(it, None)
+                if nxt is not None:
+                    pending[ex.submit(run_trial, camp.scenario_json, draws[nxt])] = nxt
+    return camp
+
+
+def stats_summary(
+    db: ResultsDB, camp: Campaign, zones: tuple[float, float] = (1.0, 2.0), boot: int = 2000
+) -> dict[str, Any]:
+    """The statistical module's summary of a campaign's stored trials."""
+    from predictors.statistics import describe, kurtosis_standard_error
+
+    rows = db.trials(camp.id)
+    ok = [r for r in rows if r["status"] == "ok"]
+    err = np.array(
+        [r["outputs"]["tvv_error_m"] for r in ok if r["outputs"].get("tvv_error_m") is not None],
+        dtype=float,
+    )
+    d = describe(err, boot=boot, seed=camp.seed, zones=zones)
+    for key in ("d_v1_error_at_tvv_m", "d_vr_error_at_tvv_m"):
+        v = np.array(
+            [r["outputs"][key] for r in ok if r["outputs"].get(key) is not None], dtype=float
+        )
+        d[key] = {
+            "mean": float(np.mean(v)) if len(v) else None,
+            "std": float(np.std(v, ddof=1)) if len(v) > 1 else None,
+        }
+    outcomes: dict[str, int] = {}
+    for r in rows:
+        k = r["outputs"].get("outcome") or r["status"]
+        outcomes[k] = outcomes.get(k, 0) + 1
+    k = d["kurtosis"]
+    se = d["kurtosis_se_normal"]
+    paper_k, se_1000 = 0.241, kurtosis_standard_error(1000)
+    paper_differs = abs(paper_k) > 1.96 * se_1000
+    return {
+        "campaign": camp.id,
+        "scenario": camp.scenario_name,
+        "seed": camp.seed,
+        "options": camp.options,
+        "code_version": camp.code_version,
+        "stored": len(rows),
+        "failed": len(rows) - len(ok),
+        "scored": len(err),
+        "outcomes": outcomes,
+        "wall_s_per_trial": float(np.mean([r["wall_s"] for r in rows])) if rows else None,
+        **{key: d[key] for key in ("mean", "std", "skewness", "kurtosis")},
+        "trials": d["trials"],
+        "skewness_se_normal": d["skewness_se_normal"],
+        "kurtosis_se_normal": se,
+        "paper": {
+            "skewness": -0.698,
+            "kurtosis": paper_k,
+            "kurtosis_se_normal_1000": se_1000,
+            "kurtosis_differs_from_normal": bool(paper_differs),
+            "note": f"the paper's excess kurtosis {paper_k} against 1.96 x {se_1000:.3f} "
+            f"(a normal sample of 1000): {'differs from' if paper_differs else 'not distinguishable from'} normal",
+        },
+        "kurtosis_differs_from_normal": bool(
+            math.isfinite(k["value"]) and math.isfinite(se) and abs(k["value"]) > 1.96 * se
+        ),
+        "histogram": d["histogram"],
+        "kde": d["kde"],
+        "cdf": d["cdf"],
+        "zones": d["zones"],
+        "d_v1_error_at_tvv_m": d["d_v1_error_at_tvv_m"],
+        "d_vr_error_at_tvv_m": d["d_vr_error_at_tvv_m"],
+    }
+
+
+def tqdm_progress(total_hint: int) -> Progress:
+    """A terminal progress bar (trials per second, time left) on stderr."""
+    from tqdm import tqdm
+
+    bar = tqdm(total=total_hint, unit="trial", file=sys.stderr, dynamic_ncols=True)
+
+    def update(done: int, total: int) -> None:
+        bar.total = total
+        bar.n = done
+        bar.refresh()
+        if done >= total:
+            bar.close()
+
+    return update

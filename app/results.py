@@ -1,0 +1,225 @@
+"""The results database: one SQLite file, one row per trial, campaigns listed and reopened.
+
+Every trial's row is written in its own transaction by one writer (the campaign's parent
+process), so a campaign killed at any moment (kill -9 included) loses at most the trials in
+flight; started again with the same key it runs only the missing indices. The primary key
+(campaign, index) makes a second row for an index impossible.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import sqlite3
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+SCHEMA = """
+CREATE TABLE IF NOT EXISTS campaigns (
+    id TEXT PRIMARY KEY,
+    kind TEXT NOT NULL,
+    created_utc TEXT NOT NULL,
+    scenario_name TEXT NOT NULL,
+    scenario_hash TEXT NOT NULL,
+    scenario_json TEXT NOT NULL,
+    options_json TEXT NOT NULL,
+    seed INTEGER NOT NULL,
+    trials INTEGER NOT NULL,
+    code_version TEXT NOT NULL
+);
+CREATE TABLE IF NOT EXISTS trials (
+    campaign_id TEXT NOT NULL REFERENCES campaigns(id),
+    idx INTEGER NOT NULL,
+    seed INTEGER NOT NULL,
+    status TEXT NOT NULL,
+    reason TEXT NOT NULL,
+    inputs_json TEXT NOT NULL,
+    outputs_json TEXT NOT NULL,
+    wall_s REAL NOT NULL,
+    code_version TEXT NOT NULL,
+    scenario_hash TEXT NOT NULL,
+    PRIMARY KEY (campaign_id, idx)
+);
+"""
+
+
+@dataclass(frozen=True)
+class Campaign:
+    """A campaign's stored header."""
+
+    id: str
+    kind: str
+    created_utc: str
+    scenario_name: str
+    scenario_hash: str
+    scenario_json: str
+    options: dict[str, Any]
+    seed: int
+    trials: int
+    code_version: str
+
+
+class ResultsDB:
+    """An SQLite results file (created on first use)."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with self._conn() as c:
+            c.executescript(SCHEMA)
+
+    @contextmanager
+    def _conn(self) -> Iterator[sqlite3.Connection]:
+        c = sqlite3.connect(self.path, timeout=30.0)
+        try:
+            c.execute("PRAGMA journal_mode=WAL")
+            c.execute("PRAGMA synchronous=NORMAL")
+            yield c
+            c.commit()
+        finally:
+            c.close()
+
+    def open_campaign(self, camp: Campaign) -> Campaign:
+        """Store a new campaign's header, or return the stored one of that id (resume)."""
+        with self._conn() as c:
+            c.execute(
+                "INSERT OR IGNORE INTO campaigns VALUES (?,?,?,?,?,?,?,?,?,?)",
+                (
+                    camp.id,
+                    camp.kind,
+                    camp.created_utc,
+                    camp.scenario_name,
+                    camp.scenario_hash,
+                    camp.scenario_json,
+                    json.dumps(camp.options, sort_keys=True),
+                    camp.seed,
+                    camp.trials,
+                    camp.code_version,
+                ),
+            )
+        got = self.campaign(camp.id)
+        assert got is not None
+        return got
+
+    def campaign(self, campaign_id: str) -> Campaign | None:
+        """A campaign's header by id (or a unique id prefix), or None."""
+        with self._conn() as c:
+            rows = c.execute(
+                "SELECT * FROM campaigns WHERE id = ? OR id LIKE ?",
+                (campaign_id, f"{campaign_id}%"),
+            ).fetchall()
+        if len(rows) != 1:
+            return None
+        r = rows[0]
+        return Campaign(r[0], r[1], r[2], r[3], r[4], r[5], json.loads(r[6]), r[7], r[8], r[9])
+
+    def campaigns(self) -> list[dict[str, Any]]:
+        """Every campaign with its progress, newest first."""
+        with self._conn() as c:
+            rows = c.execute(
+                "SELECT c.id, c.kind, c.created_utc, c.scenario_name, c.seed, c.trials, "
+                "COUNT(t.idx), SUM(t.status = 'ok') FROM campaigns c "
+                "LEFT JOIN trials t ON t.campaign_id = c.id GROUP BY c.id ORDER BY c.created_utc DESC"
+            ).fetchall()
+        return [
+            {
+                "id": r[0],
+                "kind": r[1],
+                "created_utc": r[2],
+                "scenario": r[3],
+                "seed": r[4],
+                "trials": r[5],
+                "done": r[6],
+                "ok": r[7] or 0,
+            }
+            for r in rows
+        ]
+
+    def done_indices(self, campaign_id: str) -> set[int]:
+        """Trial indices already recorded."""
+        with self._conn() as c:
+            return {
+                int(r[0])
+                for r in c.execute("SELECT idx FROM trials WHERE campaign_id = ?", (campaign_id,))
+            }
+
+    def record(self, campaign: Campaign, idx: int, row: dict[str, Any]) -> bool:
+        """Store one trial's result (one transaction); False when that index was already stored."""
+        with self._conn() as c:
+            cur = c.execute(
+                "INSERT OR IGNORE INTO trials VALUES (?,?,?,?,?,?,?,?,?,?)",
+                (
+                    campaign.id,
+                    idx,
+                    int(row["seed"]),
+                    str(row["status"]),
+                    str(row.get("reason", "")),
+                    json.dumps(row["inputs"], sort_keys=True),
+                    json.dumps(row.get("outputs", {}), sort_keys=True),
+                    float(row.get("wall_s", 0.0)),
+                    campaign.code_version,
+                    campaign.scenario_hash,
+                ),
+            )
+            return cur.rowcount == 1
+
+    def trials(self, campaign_id: str) -> list[dict[str, Any]]:
+        """All stored trials of a campaign, by index."""
+        with self._conn() as c:
+            rows = c.execute(
+                "SELECT idx, seed, status, reason, inputs_json, outputs_json, wall_s FROM trials "
+                "WHERE campaign_id = ? ORDER BY idx",
+                (campaign_id,),
+            ).fetchall()
+        return [
+            {
+                "idx": r[0],
+                "seed": r[1],
+                "status": r[2],
+                "reason": r[3],
+                "inputs": json.loads(r[4]),
+                "outputs": json.loads(r[5]),
+                "wall_s": r[6],
+            }
+            for r in rows
+        ]
+
+    def export_csv(self, campaign_id: str, path: Path) -> int:
+        """Write a campaign's trials as CSV with a provenance header; the number of rows."""
+        camp = self.campaign(campaign_id)
+        if camp is None:
+            raise KeyError(f"campaign {campaign_id!r}: not in {self.path}")
+        rows = self.trials(camp.id)
+        in_keys = sorted({k for r in rows for k in r["inputs"]})
+        out_keys = sorted({k for r in rows for k in r["outputs"]})
+        tmp = path.with_name(f".{path.name}.tmp")
+        with tmp.open("w", newline="", encoding="utf-8") as f:
+            for k, v in (
+                ("campaign", camp.id),
+                ("kind", camp.kind),
+                ("scenario", camp.scenario_name),
+                ("scenario_hash", camp.scenario_hash),
+                ("seed", camp.seed),
+                ("code_version", camp.code_version),
+                ("options", json.dumps(camp.options, sort_keys=True)),
+            ):
+                f.write(f"# {k}: {v}\n")
+            w = csv.writer(f)
+            w.writerow(["idx", "seed", "status", "reason", *in_keys, *out_keys])
+            for r in rows:
+                w.writerow(
+                    [r["idx"], r["seed"], r["status"], r["reason"]]
+                    + [r["inputs"].get(k) for k in in_keys]
+                    + [r["outputs"].get(k) for k in out_keys]
+                )
+        tmp.replace(path)
+        return len(rows)
+
+
+def utc_now() -> str:
+    """The present time, ISO 8601 UTC."""
+    return datetime.now(UTC).isoformat(timespec="seconds")

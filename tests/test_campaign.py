@@ -1,0 +1,179 @@
+"""Statistical campaigns: the statistics' formulas exact on known samples, seeded draws,
+a real results database that survives kill -9, and failed trials recorded, not fatal."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import signal
+import sqlite3
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from app.campaign import StatsOptions, draw_trial, run_stats_campaign, stats_summary
+from app.results import ResultsDB
+from dynamics.scenario import Scenario, derive
+from predictors.statistics import (
+    bootstrap_moments,
+    kurtosis_standard_error,
+    moments,
+    zone_histogram,
+)
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def test_moments_exact_on_small_samples() -> None:
+    """g1 and g2 by hand: 1..5 is symmetric with excess kurtosis -1.3; 0,0,0,1 has skew 2/sqrt 3."""
+    m = moments(np.array([1.0, 2.0, 3.0, 4.0, 5.0]))
+    assert m["mean"] == 3.0 and m["std"] == pytest.approx(math.sqrt(2.5), abs=1e-15)
+    assert m["skewness"] == pytest.approx(0.0, abs=1e-15)
+    assert m["kurtosis"] == pytest.approx(-1.3, abs=1e-12)
+    assert moments(np.array([0.0, 0.0, 0.0, 1.0]))["skewness"] == pytest.approx(
+        2.0 / math.sqrt(3.0), abs=1e-12
+    )
+    assert kurtosis_standard_error(1000) == pytest.approx(0.1545, abs=5e-4)
+
+
+def test_large_samples_and_their_intervals() -> None:
+    """A normal sample's excess kurtosis is near 0 (inside its interval); a uniform one's -1.2."""
+    rng = np.random.default_rng(5)
+    b = bootstrap_moments(rng.normal(2.0, 3.0, 20000), n_boot=400, seed=1)
+    assert abs(b["kurtosis"]["value"]) < 0.1
+    assert b["kurtosis"]["ci_low"] < 0.0 < b["kurtosis"]["ci_high"]
+    assert abs(b["mean"]["value"] - 2.0) < 4.0 * 3.0 / math.sqrt(20000)
+    u = moments(rng.uniform(-1.0, 1.0, 20000))
+    assert u["kurtosis"] == pytest.approx(-1.2, abs=0.05)
+    x = np.random.default_rng(9).normal(size=60)
+    assert bootstrap_moments(x, 200, seed=4) == bootstrap_moments(x, 200, seed=4)
+
+
+def test_five_zones_count_every_value_once() -> None:
+    """Zones at +-1 and +-2 sigma: counts add up, and a value on a bound goes to the centre side."""
+    x = np.concatenate([np.zeros(20), [-5.0, 5.0, -2.0, 2.0]])
+    z = zone_histogram(x)
+    sd = float(np.std(x, ddof=1))
+    assert z["bounds"] == pytest.approx([-2 * sd, -sd, sd, 2 * sd])
+    assert sum(z["counts"]) == len(x)
+    assert z["counts"] == [1, 1, 20, 1, 1]  # sd 1.588: +-2 between 1 and 2 sd, +-5 beyond
+    with pytest.raises(ValueError, match="inner < outer"):
+        zone_histogram(x, 2.0, 1.0)
+
+
+def test_draws_are_seeded_per_trial_with_the_stated_sigma() -> None:
+    """Trial i's draw depends on (seed, i) only; 3 sigma is the stated percentage of nominal."""
+    nom = derive(Scenario(), {"mass.gross_kg": 105000.0})
+    opt = StatsOptions(trials=10)
+    assert draw_trial(nom, opt, 3, 7) == draw_trial(nom, opt, 3, 7)
+    assert draw_trial(nom, opt, 3, 7) != draw_trial(nom, opt, 4, 7)
+    m = np.array([draw_trial(nom, opt, 1, i)["mass.gross_kg"] for i in range(3000)])
+    assert np.std(m) / 105000.0 == pytest.approx(0.05 / 3.0, rel=0.05)
+    cg = np.array([draw_trial(nom, opt, 1, i)["mass.cg_mac"] for i in range(3000)])
+    assert np.std(cg) == pytest.approx(0.035 / 3.0, rel=0.05)
+    uni = StatsOptions(trials=10, dist="uniform")
+    mu = np.array([draw_trial(nom, uni, 1, i)["mass.gross_kg"] for i in range(3000)])
+    half = math.sqrt(3.0) * 0.05 / 3.0 * 105000.0
+    assert np.max(np.abs(mu - 105000.0)) <= half + 1e-6
+    assert np.std(mu) / 105000.0 == pytest.approx(0.05 / 3.0, rel=0.05)
+
+
+def _cmd(db: Path, trials: int, workers: int, seed: int = 11) -> list[str]:
+    return [
+        sys.executable,
+        "-m",
+        "app",
+        "campaign",
+        "stats",
+        "table1_105t_comfortable",
+        "--trials",
+        str(trials),
+        "--seed",
+        str(seed),
+        "--db",
+        str(db),
+        "--workers",
+        str(workers),
+        "--no-progress",
+        "--json",
+    ]
+
+
+def _rows(db: Path) -> list[tuple[int, str, str]]:
+    with sqlite3.connect(db) as c:
+        return c.execute("SELECT idx, status, outputs_json FROM trials ORDER BY idx").fetchall()
+
+
+def test_killed_campaign_resumes_to_one_row_per_trial(tmp_path: Path) -> None:
+    """kill -9 in the middle, the same command again: every index exactly once, and the same
+    results as an uninterrupted run in one process."""
+    db = tmp_path / "r.sqlite"
+    n = 14
+    p = subprocess.Popen(_cmd(db, n, 2), cwd=ROOT, start_new_session=True)
+    t0 = time.monotonic()
+    while True:
+        assert time.monotonic() - t0 < 120, "no trial stored"
+        if db.exists():
+            try:
+                if len(_rows(db)) >= 3:
+                    break
+            except sqlite3.OperationalError:
+                pass
+        time.sleep(0.05)
+    os.killpg(p.pid, signal.SIGKILL)
+    p.wait()
+    partial = len(_rows(db))
+    assert 3 <= partial < n
+    out = subprocess.run(_cmd(db, n, 2), cwd=ROOT, capture_output=True, text=True, check=True)
+    summ = json.loads(out.stdout)
+    rows = _rows(db)
+    assert [r[0] for r in rows] == list(range(n))
+    assert summ["stored"] == n and summ["failed"] == 0
+    ref_db = tmp_path / "ref.sqlite"
+    subprocess.run(_cmd(ref_db, n, 1), cwd=ROOT, capture_output=True, text=True, check=True)
+    ref = _rows(ref_db)
+    for (i, st, o), (j, st2, o2) in zip(rows, ref, strict=True):
+        assert (i, st) == (j, st2)
+        a, b = json.loads(o), json.loads(o2)
+        for k, v in a.items():
+            if isinstance(v, float):
+                assert v == pytest.approx(b[k], rel=1e-9, abs=1e-9), k
+            else:
+                assert v == b[k], k
+    with sqlite3.connect(db) as c:
+        (n_c,) = c.execute("SELECT COUNT(*) FROM campaigns").fetchone()
+    assert n_c == 1
+
+
+def test_failed_trials_are_recorded_and_the_campaign_goes_on(tmp_path: Path) -> None:
+    """At the lightest mass with a wide CG spread some trials cannot be loaded (a mass below the
+    type's range, a CG the load sheet cannot reach): recorded with the reason, the rest run."""
+    db = ResultsDB(tmp_path / "f.sqlite")
+    nom = derive(Scenario(), {"mass.gross_kg": 62100.0})
+    opt = StatsOptions(trials=8, cg_3sigma_pct=45.0)
+    camp = run_stats_campaign(nom, opt, db, seed=2, workers=1)
+    rows = db.trials(camp.id)
+    assert len(rows) == 8
+    bad = [r for r in rows if r["status"] == "error"]
+    assert bad and all(("not reachable" in r["reason"]) or ("outside" in r["reason"]) for r in bad)
+    assert any(r["status"] == "ok" for r in rows)
+    s = stats_summary(db, camp, boot=50)
+    assert s["failed"] == len(bad) and s["stored"] == 8
+    out = tmp_path / "f.csv"
+    assert db.export_csv(camp.id, out) == 8
+    text = out.read_text()
+    assert text.startswith("# campaign: ") and "mass.cg_mac" in text
+
+
+def test_bad_campaign_options_name_the_field(tmp_path: Path) -> None:
+    """--trials 0 is refused (exit 2) with the allowed range; nothing is written."""
+    db = tmp_path / "x.sqlite"
+    out = subprocess.run([*_cmd(db, 0, 1)], cwd=ROOT, capture_output=True, text=True)
+    assert out.returncode == 2
+    assert "--trials: 0 (allowed: 1 to 1000000)" in out.stderr
+    assert not db.exists()
