@@ -441,3 +441,42 @@ def browser_figures(
             out["browser_note"] = None
             return out
     return {**dict.fromkeys(BROWSER_KEYS), "browser_note": note}
+
+
+def campaign_bench(
+    sc: Scenario, trials_per_core: int = 20, workers: int | None = None
+) -> dict[str, Any]:
+    """Parallel efficiency of a statistical campaign: N trials on every core against one core.
+
+    Efficiency = (trials x one trial's wall time on one core) / (cores x wall time of the
+    parallel campaign), each campaign in a fresh database file.
+    """
+    import os
+    import tempfile
+    from pathlib import Path
+
+    from app.campaign import StatsOptions, run_stats_campaign, trial_scenario
+    from app.results import ResultsDB
+
+    cores = max(1, workers or os.cpu_count() or 1)
+    trial_scenario(sc, StatsOptions())  # the nominal data card once, outside both timings
+    with tempfile.TemporaryDirectory() as d:
+        n1 = trials_per_core
+        t0 = time.perf_counter()
+        run_stats_campaign(
+            sc, StatsOptions(trials=n1), ResultsDB(Path(d) / "one.sqlite"), seed=1, workers=1
+        )
+        one = (time.perf_counter() - t0) / n1
+        n = trials_per_core * cores
+        t0 = time.perf_counter()
+        run_stats_campaign(
+            sc, StatsOptions(trials=n), ResultsDB(Path(d) / "par.sqlite"), seed=2, workers=cores
+        )
+        wall = time.perf_counter() - t0
+    return {
+        "campaign_cores": cores,
+        "campaign_trial_s_one_core": round(one, 4),
+        "campaign_trials_per_s": round(n / wall, 2),
+        "campaign_parallel_efficiency": round(n * one / (cores * wall), 3),
+        "campaign_1000_trials_s_estimate": round(1000 / (n / wall), 1),
+    }

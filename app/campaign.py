@@ -159,6 +159,7 @@ def run_stats_campaign(
     workers: int | None = None,
     progress: Progress | None = None,
     stop_after: int | None = None,
+    dask_address: str | None = None,
 ) -> Campaign:
     """Run (or resume) a statistical campaign to its last trial; returns its header.
 
@@ -203,6 +204,9 @@ def run_stats_campaign(
         if progress:
             progress(done, camp.trials)
 
+    if dask_address is not None:
+        _run_on_dask(dask_address, camp.scenario_json, todo, draws, store)
+        return camp
     if n_workers == 1:
         for i in todo:
             store(i, run_trial(camp.scenario_json, draws[i]))
@@ -223,6 +227,37 @@ def run_stats_campaign(
                 if nxt is not None:
                     pending[ex.submit(run_trial, camp.scenario_json, draws[nxt])] = nxt
     return camp
+
+
+def _run_on_dask(
+    address: str,
+    scenario_json: str,
+    todo: list[int],
+    draws: dict[int, dict[str, Any]],
+    store: Callable[[int, dict[str, Any]], None],
+) -> None:
+    """Send the trials to a Dask cluster (dask.distributed), a bounded window at a time; the
+    results come back to this process, the one writer of the database."""
+    try:
+        from distributed import Client, as_completed
+    except ImportError as exc:  # pragma: no cover - the message is the point
+        raise RuntimeError(
+            "--dask needs dask.distributed: pip install 'dask[distributed]'"
+        ) from exc
+    with Client(address) as client:
+        window = max(2, 2 * sum(client.nthreads().values()))
+        it = iter(todo)
+        first = [next(it) for _ in range(min(window, len(todo)))]
+        futs = {client.submit(run_trial, scenario_json, draws[i], pure=False): i for i in first}
+        ac = as_completed(list(futs))
+        for fut in ac:
+            i = futs.pop(fut)
+            store(i, fut.result())
+            nxt = next(it, None)
+            if nxt is not None:
+                f2 = client.submit(run_trial, scenario_json, draws[nxt], pure=False)
+                futs[f2] = nxt
+                ac.add(f2)
 
 
 def stats_summary(

@@ -172,6 +172,10 @@ def cmd_bench(args: argparse.Namespace) -> int:
     if args.browser_seconds <= 0:
         return _bad_input([f"--browser-seconds: {args.browser_seconds} (allowed: above 0)"])
     out = run_bench(sc, repeats=args.repeats)
+    if args.campaign_trials:
+        from app.bench import campaign_bench
+
+        out.update(campaign_bench(sc, trials_per_core=args.campaign_trials))
     out.update(
         browser_figures(
             sc, out["realtime_factor"], skip=args.no_browser, seconds=args.browser_seconds
@@ -418,7 +422,13 @@ def cmd_campaign_stats(args: argparse.Namespace) -> int:
         seed = secrets.randbelow(2**31 - 1)
         print(f"campaign seed {seed} (drawn; give --seed {seed} to resume)", file=sys.stderr)
     progress = None if args.no_progress else tqdm_progress(opt.trials)
-    camp = run_stats_campaign(sc, opt, db, seed=seed, workers=args.workers, progress=progress)
+    try:
+        camp = run_stats_campaign(
+            sc, opt, db, seed=seed, workers=args.workers, progress=progress, dask_address=args.dask
+        )
+    except (RuntimeError, OSError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     out = stats_summary(db, camp, zones=(args.zone_inner_sigma, args.zone_outer_sigma))
     out["db"] = str(args.db)
     if args.json:
@@ -549,6 +559,9 @@ def make_parser() -> argparse.ArgumentParser:
     cs.add_argument("--seed", type=int, default=None, help="default: drawn, printed and stored")
     cs.add_argument("--db", default=str(DEFAULT_DB), help="results database (SQLite)")
     cs.add_argument("--workers", type=int, default=None, help="processes (default: every core)")
+    cs.add_argument(
+        "--dask", metavar="tcp://HOST:PORT", help="send the trials to a Dask cluster's scheduler"
+    )
     cs.add_argument("--zone-inner-sigma", type=float, default=1.0)
     cs.add_argument("--zone-outer-sigma", type=float, default=2.0)
     cs.add_argument("--no-progress", action="store_true")
@@ -583,6 +596,13 @@ def make_parser() -> argparse.ArgumentParser:
         default=12.0,
         metavar="S",
         help="timed full-speed takeoffs of the browser figures, each side (default 12)",
+    )
+    b.add_argument(
+        "--campaign-trials",
+        type=int,
+        default=0,
+        metavar="N",
+        help="also time a statistical campaign: N trials per core against one core",
     )
     b.set_defaults(func=cmd_bench)
     c = sub.add_parser("calibrate", help="fit the prediction corrections on runs")

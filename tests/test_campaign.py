@@ -177,3 +177,28 @@ def test_bad_campaign_options_name_the_field(tmp_path: Path) -> None:
     assert out.returncode == 2
     assert "--trials: 0 (allowed: 1 to 1000000)" in out.stderr
     assert not db.exists()
+
+
+def test_dask_cluster_gives_the_local_results(tmp_path: Path) -> None:
+    """The same campaign on a Dask LocalCluster and on local processes: equal to 1e-9."""
+    from distributed import LocalCluster
+
+    nom = derive(Scenario(), {"mass.gross_kg": 105000.0})
+    opt = StatsOptions(trials=6)
+    local = ResultsDB(tmp_path / "local.sqlite")
+    c1 = run_stats_campaign(nom, opt, local, seed=21, workers=2)
+    with LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    ) as lc:
+        dk = ResultsDB(tmp_path / "dask.sqlite")
+        c2 = run_stats_campaign(nom, opt, dk, seed=21, dask_address=lc.scheduler_address)
+    assert c1.id == c2.id
+    a, b = local.trials(c1.id), dk.trials(c2.id)
+    assert [r["idx"] for r in b] == list(range(6))
+    for ra, rb in zip(a, b, strict=True):
+        assert ra["inputs"] == rb["inputs"] and ra["status"] == rb["status"] == "ok"
+        for k, v in ra["outputs"].items():
+            if isinstance(v, float):
+                assert v == pytest.approx(rb["outputs"][k], rel=1e-9, abs=1e-9), k
+            else:
+                assert v == rb["outputs"][k], k
