@@ -476,6 +476,26 @@ def cmd_campaign_export(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def cmd_report(args: argparse.Namespace) -> int:
+    """A campaign's report: one self-contained HTML file with its plots and tables."""
+    from app.campaign import stats_summary
+    from app.report import write_report
+    from app.results import ResultsDB
+
+    out = Path(args.out)
+    if out.suffix.lower() not in (".html", ".htm"):
+        return _bad_input([f"--out: {args.out!r} (allowed: a .html file)"])
+    if not out.parent.exists():
+        return _bad_input([f"--out: folder {str(out.parent)!r} does not exist"])
+    db = ResultsDB(Path(args.db))
+    camp = db.campaign(args.campaign)
+    if camp is None:
+        return _bad_input([f"campaign {args.campaign!r}: not in {args.db} (see `campaign list`)"])
+    write_report(db, camp, stats_summary(db, camp), out)
+    print(f"report of {camp.id} written to {out}")
+    return EXIT_OK
+
+
 USER_SCENARIOS_DIR = SCENARIOS_DIR / "user"
 """Where the browser saves the operator's scenarios by default (not tracked by git)."""
 
@@ -576,6 +596,11 @@ def make_parser() -> argparse.ArgumentParser:
     ce.add_argument("--out", required=True, metavar="FILE.csv")
     ce.add_argument("--db", default=str(DEFAULT_DB))
     ce.set_defaults(func=cmd_campaign_export)
+    rp = sub.add_parser("report", help="a campaign's report as one HTML file")
+    rp.add_argument("campaign", help="campaign id (or a unique prefix)")
+    rp.add_argument("--out", required=True, metavar="FILE.html")
+    rp.add_argument("--db", default=str(DEFAULT_DB))
+    rp.set_defaults(func=cmd_report)
     s = sub.add_parser("schema", help="print the scenario JSON Schema")
     s.set_defaults(func=cmd_schema)
     li = sub.add_parser("list", help="list aircraft and scenarios")

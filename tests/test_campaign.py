@@ -168,6 +168,43 @@ def test_failed_trials_are_recorded_and_the_campaign_goes_on(tmp_path: Path) -> 
     assert db.export_csv(camp.id, out) == 8
     text = out.read_text()
     assert text.startswith("# campaign: ") and "mass.cg_mac" in text
+    rep = tmp_path / "f.html"
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "app",
+            "report",
+            camp.id[:6],
+            "--out",
+            str(rep),
+            "--db",
+            str(db.path),
+        ],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+    )
+    assert r.returncode == 0, r.stderr
+    page = rep.read_text()
+    assert camp.id in page and "skewness" in page and "plotly" in page
+    bad_out = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "app",
+            "report",
+            camp.id,
+            "--out",
+            str(tmp_path / "x.txt"),
+            "--db",
+            str(db.path),
+        ],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+    )
+    assert bad_out.returncode == 2 and "allowed: a .html file" in bad_out.stderr
 
 
 def test_bad_campaign_options_name_the_field(tmp_path: Path) -> None:

@@ -1,0 +1,131 @@
+"""A campaign's report to share: one self-contained HTML file with its plots and tables."""
+
+from __future__ import annotations
+
+import html
+import os
+import tempfile
+from pathlib import Path
+from typing import Any
+
+from app.results import Campaign, ResultsDB
+
+
+def _table(rows: list[tuple[str, str]]) -> str:
+    body = "".join(
+        f"<tr><td>{html.escape(a)}</td><td style='text-align:right'>{html.escape(b)}</td></tr>"
+        for a, b in rows
+    )
+    return f"<table border='1' cellpadding='4' style='border-collapse:collapse'>{body}</table>"
+
+
+def report_html(db: ResultsDB, camp: Campaign, summary: dict[str, Any]) -> str:
+    """The report's HTML: provenance, moments with intervals, density, CDF, zones, inputs."""
+    import plotly.graph_objects as go
+    from plotly.subplots import make_subplots
+
+    rows = [r for r in db.trials(camp.id) if r["status"] == "ok"]
+    err = [r["outputs"]["tvv_error_m"] for r in rows if r["outputs"].get("tvv_error_m") is not None]
+    mass = [
+        r["inputs"]["mass.gross_kg"] / 1000.0
+        for r in rows
+        if r["outputs"].get("tvv_error_m") is not None
+    ]
+    cg = [r["inputs"]["mass.cg_mac"] for r in rows if r["outputs"].get("tvv_error_m") is not None]
+    fig = make_subplots(
+        rows=2,
+        cols=2,
+        subplot_titles=(
+            "probability density of the X_TVV error",
+            "distribution function",
+            "5-zone histogram",
+            "error against the mass drawn",
+        ),
+    )
+    h = summary["histogram"]
+    if h["edges"]:
+        centres = [(a + b) / 2 for a, b in zip(h["edges"][:-1], h["edges"][1:], strict=True)]
+        fig.add_trace(go.Bar(x=centres, y=h["density"], name="histogram"), row=1, col=1)
+    if summary["kde"]["x"]:
+        fig.add_trace(
+            go.Scatter(x=summary["kde"]["x"], y=summary["kde"]["density"], name="kernel estimate"),
+            row=1,
+            col=1,
+        )
+    fig.add_trace(go.Scatter(x=summary["cdf"]["x"], y=summary["cdf"]["F"], name="F"), row=1, col=2)
+    z = summary["zones"]
+    if z:
+        fig.add_trace(go.Bar(x=z["labels"], y=z["counts"], name="zones"), row=2, col=1)
+    fig.add_trace(
+        go.Scatter(
+            x=mass,
+            y=err,
+            mode="markers",
+            marker={"size": 4, "color": cg, "colorscale": "Viridis", "showscale": True},
+            name="trials (colour: CG)",
+        ),
+        row=2,
+        col=2,
+    )
+    fig.update_xaxes(title_text="error, m", row=1, col=1)
+    fig.update_xaxes(title_text="error, m", row=1, col=2)
+    fig.update_xaxes(title_text="mass, t", row=2, col=2)
+    fig.update_yaxes(title_text="error, m", row=2, col=2)
+    fig.update_layout(height=850, showlegend=False, title_text=f"campaign {camp.id}")
+    moments = [
+        (
+            k,
+            f"{summary[k]['value']:.3f} (95 % CI {summary[k]['ci_low']:.3f} to {summary[k]['ci_high']:.3f})",
+        )
+        for k in ("mean", "std", "skewness", "kurtosis")
+    ]
+    prov = [
+        ("campaign", camp.id),
+        ("scenario", f"{camp.scenario_name} ({camp.scenario_hash[:12]})"),
+        ("seed", str(camp.seed)),
+        ("options", str(camp.options)),
+        ("code version", camp.code_version),
+        ("created", camp.created_utc),
+        (
+            "trials stored / scored / failed",
+            f"{summary['stored']} / {summary['scored']} / {summary['failed']}",
+        ),
+        ("outcomes", str(summary["outcomes"])),
+    ]
+    zones = (
+        [
+            (lab, f"{c} ({100 * f:.1f} %)")
+            for lab, c, f in zip(z["labels"], z["counts"], z["fractions"], strict=True)
+        ]
+        if z
+        else []
+    )
+    return (
+        "<!doctype html><html><head><meta charset='utf-8'><title>campaign "
+        f"{html.escape(camp.id)}</title></head><body style='font-family:sans-serif'>"
+        f"<h1>Statistical test of the X_TVV prediction</h1>{_table(prov)}"
+        "<h2>Moments of the error (m), bootstrap 95 % intervals</h2>"
+        f"{_table(moments)}<p>Excess kurtosis standard error of a normal sample of this size: "
+        f"{summary['kurtosis_se_normal']:.3f}; differs from normal: "
+        f"{summary['kurtosis_differs_from_normal']}. Paper: {html.escape(summary['paper']['note'])}.</p>"
+        f"<h2>Zones (bounds {z['sigma_bounds'] if z else '-'} standard deviations)</h2>{_table(zones)}"
+        + fig.to_html(full_html=False, include_plotlyjs=True)
+        + "<p>The aircraft is a stand-in model built from public figures, not certified data.</p>"
+        "</body></html>"
+    )
+
+
+def write_report(db: ResultsDB, camp: Campaign, summary: dict[str, Any], out: Path) -> None:
+    """Write the report atomically (a failed write leaves no half file)."""
+    text = report_html(db, camp, summary)
+    fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", dir=out.parent or Path("."))
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # a shared report, not a private temporary file
+        os.replace(tmp, out)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
