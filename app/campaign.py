@@ -98,11 +98,49 @@ def draw_trial(nominal: Scenario, opt: StatsOptions, seed: int, idx: int) -> dic
         return float(rng.normal(0.0, sigma))
 
     m0, cg0 = nominal.mass.gross_kg, nominal.mass.cg_mac
-    return {
+    out: dict[str, Any] = {
         "mass.gross_kg": round(m0 * (1.0 + dev(opt.mass_3sigma_pct / 100.0)), 3),
         "mass.cg_mac": round(cg0 * (1.0 + dev(opt.cg_3sigma_pct / 100.0)), 6),
         "sim.seed": int(rng.integers(0, 2**31 - 1)),
     }
+    out.update(draw_factors(nominal, rng))
+    return out
+
+
+def _draw(rng: np.random.Generator, sigma: float, kind: str) -> float:
+    """One deviation of standard deviation sigma (uniform: the same sigma)."""
+    if kind == "uniform":
+        return float(rng.uniform(-math.sqrt(3.0) * sigma, math.sqrt(3.0) * sigma))
+    return float(rng.normal(0.0, sigma))
+
+
+def draw_factors(nominal: Scenario, rng: np.random.Generator) -> dict[str, Any]:
+    """The scenario's [random] table drawn for one trial, after mass and CG (fixed order)."""
+    r = nominal.random
+    w, a = nominal.weather, nominal.airfield
+    out: dict[str, Any] = {}
+    if r.temperature_c is not None:
+        d = _draw(rng, r.temperature_c.sigma, r.temperature_c.kind)
+        if w.oat_c is not None:
+            out["weather.oat_c"] = round(min(55.0, max(-60.0, w.oat_c + d)), 4)
+        else:
+            out["weather.isa_dev_c"] = round(min(40.0, max(-60.0, w.isa_dev_c + d)), 4)
+    if r.wind_mps is not None:
+        d = _draw(rng, r.wind_mps.sigma, r.wind_mps.kind)
+        out["weather.wind_speed_mps"] = round(min(30.0, max(0.0, w.wind_speed_mps + d)), 4)
+    if r.wind_direction_deg is not None:
+        d = _draw(rng, r.wind_direction_deg.sigma, r.wind_direction_deg.kind)
+        out["weather.wind_from_deg"] = round((w.wind_from_deg + d) % 360.0, 4)
+    if r.friction_pct is not None:
+        d = _draw(rng, r.friction_pct.sigma, r.friction_pct.kind)
+        out["airfield.friction_factor"] = round(
+            min(2.0, max(0.3, a.friction_factor * (1.0 + d / 100.0))), 6
+        )
+    if r.nx_bias_mg is not None:  # the sensor draws its bias per run from the trial's seed
+        out["prediction.sensor_bias_mg"] = r.nx_bias_mg.sigma
+    if r.nx_noise_mg is not None:
+        out["prediction.sensor_noise_mg"] = r.nx_noise_mg.sigma
+    return out
 
 
 def run_trial(scenario_json: str, changes: dict[str, Any]) -> dict[str, Any]:
@@ -338,3 +376,45 @@ def tqdm_progress(total_hint: int) -> Progress:
             bar.close()
 
     return update
+
+
+def sensitivity(nominal: Scenario, opt: StatsOptions | None = None) -> dict[str, Any]:
+    """Change of X_TVV and of its error per tonne, per degC, per kt of headwind (central
+    differences around the nominal, the crew's takeoff data held as in the campaign)."""
+    from app.runner import run_scenario
+    from dynamics.units import KT_MPS
+
+    base = trial_scenario(nominal, opt or StatsOptions())
+    hdg = base.airfield.runway_heading_deg
+
+    def fig(changes: dict[str, Any]) -> tuple[float | None, float | None]:
+        s = run_scenario(derive(base, changes)).summary
+        return s["x_tvv_m"], s["tvv_error_m"]
+
+    def central(lo: dict[str, Any], hi: dict[str, Any], span: float) -> dict[str, float | None]:
+        (x0, e0), (x1, e1) = fig(lo), fig(hi)
+        return {
+            "x_tvv_m": None if x0 is None or x1 is None else round((x1 - x0) / span, 4),
+            "tvv_error_m": None if e0 is None or e1 is None else round((e1 - e0) / span, 4),
+        }
+
+    m, dev = base.mass.gross_kg, base.weather.isa_dev_c
+    wind = 2.0 * KT_MPS
+    return {
+        "per_tonne": central({"mass.gross_kg": m - 1000.0}, {"mass.gross_kg": m + 1000.0}, 2.0),
+        "per_degc": central({"weather.isa_dev_c": dev - 2.0}, {"weather.isa_dev_c": dev + 2.0}, 4.0)
+        if base.weather.oat_c is None
+        else central(
+            {"weather.oat_c": base.weather.oat_c - 2.0},
+            {"weather.oat_c": base.weather.oat_c + 2.0},
+            4.0,
+        ),
+        "per_kt_headwind": central(
+            {"weather.wind_speed_mps": wind, "weather.wind_from_deg": (hdg + 180.0) % 360.0},
+            {"weather.wind_speed_mps": wind, "weather.wind_from_deg": hdg % 360.0},
+            4.0,
+        ),
+        "per_pct_thrust": None,
+        "note": "per 1 % thrust: the model has no engine-thrust scatter yet (left for later); "
+        "the others hold the crew's V-speeds of the nominal loading",
+    }

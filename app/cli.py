@@ -431,6 +431,10 @@ def cmd_campaign_stats(args: argparse.Namespace) -> int:
         return EXIT_BAD_INPUT
     out = stats_summary(db, camp, zones=(args.zone_inner_sigma, args.zone_outer_sigma))
     out["db"] = str(args.db)
+    if not args.no_sensitivity:
+        from app.campaign import sensitivity
+
+        out["sensitivity"] = sensitivity(sc, opt)
     if args.json:
         print(json.dumps(out))
     else:
@@ -444,6 +448,9 @@ def cmd_campaign_stats(args: argparse.Namespace) -> int:
         if z:
             print(f"  zones (sigma {z['sigma_bounds']}): counts {z['counts']}")
         print(f"  paper: {out['paper']['note']}")
+        for k, v in out.get("sensitivity", {}).items():
+            if isinstance(v, dict):
+                print(f"  d/d {k:16s} X_TVV {v['x_tvv_m']} m, error {v['tvv_error_m']} m")
     return EXIT_OK
 
 
@@ -585,6 +592,9 @@ def make_parser() -> argparse.ArgumentParser:
     cs.add_argument("--zone-inner-sigma", type=float, default=1.0)
     cs.add_argument("--zone-outer-sigma", type=float, default=2.0)
     cs.add_argument("--no-progress", action="store_true")
+    cs.add_argument(
+        "--no-sensitivity", action="store_true", help="skip the sensitivity table (8 more runs)"
+    )
     cs.add_argument("--json", action="store_true")
     cs.set_defaults(func=cmd_campaign_stats)
     cl = csub.add_parser("list", help="campaigns in the database")

@@ -54,7 +54,7 @@ class Environment:
         t_k = t_isa_k + isa_dev
         to = math.radians(w.wind_from_deg + 180.0)  # direction the air moves towards
         head, cross = wind_components_mps(w.wind_speed_mps, w.wind_from_deg, a.runway_heading_deg)
-        roll, brake = SURFACE_FRICTION[a.surface]
+        roll, brake = (a.friction_factor * mu for mu in SURFACE_FRICTION[a.surface])
         return Environment(
             isa_dev_c=isa_dev,
             qnh_pa=qnh_pa,

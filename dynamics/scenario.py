@@ -58,6 +58,10 @@ class Airfield(_Strict):
         ),
     ] = 0.0
     surface: Literal["dry", "wet"] = "dry"
+    friction_factor: Annotated[
+        float,
+        Field(ge=0.3, le=2.0, description="rolling and braking friction against the surface's, x"),
+    ] = 1.0
 
     @property
     def tora_eff_m(self) -> float:
@@ -306,6 +310,28 @@ class Sim(_Strict):
     ] = 0.0
 
 
+class RandomFactor(_Strict):
+    """One random factor of a statistical campaign: its level (one standard deviation) and kind."""
+
+    sigma: Annotated[float, Field(ge=0.0, le=1000.0, description="one standard deviation")]
+    kind: Literal["normal", "uniform"] = "normal"
+
+
+class RandomTable(_Strict):
+    """Random factors of a campaign beyond mass and CG (units in the names; None: not drawn)."""
+
+    temperature_c: RandomFactor | None = None
+    wind_mps: RandomFactor | None = None
+    wind_direction_deg: RandomFactor | None = None
+    friction_pct: RandomFactor | None = None
+    nx_bias_mg: RandomFactor | None = Field(
+        default=None, description="accelerometer bias: drawn per trial from this sigma"
+    )
+    nx_noise_mg: RandomFactor | None = Field(
+        default=None, description="accelerometer white noise sigma per sample"
+    )
+
+
 class Scenario(_Strict):
     """A complete takeoff scenario."""
 
@@ -324,6 +350,7 @@ class Scenario(_Strict):
     prediction: PredictionSettings = Field(default_factory=PredictionSettings)
     energy_control: EnergyControl = Field(default_factory=EnergyControl)
     sim: Sim = Field(default_factory=Sim)
+    random: RandomTable = Field(default_factory=RandomTable)
 
     @field_validator("aircraft", mode="before")
     @classmethod

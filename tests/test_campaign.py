@@ -239,3 +239,50 @@ def test_dask_cluster_gives_the_local_results(tmp_path: Path) -> None:
                 assert v == pytest.approx(rb["outputs"][k], rel=1e-9, abs=1e-9), k
             else:
                 assert v == rb["outputs"][k], k
+
+
+def test_random_table_draws_and_their_levels() -> None:
+    """The scenario's [random] table: each factor drawn with its sigma and kind, after mass and CG."""
+    from dynamics.scenario import ScenarioError, scenario_from_dict
+
+    nom = scenario_from_dict(
+        {
+            "mass": {"gross_kg": 105000.0},
+            "weather": {"isa_dev_c": 5.0, "wind_speed_mps": 4.0},
+            "random": {
+                "temperature_c": {"sigma": 3.0},
+                "wind_mps": {"sigma": 1.0, "kind": "uniform"},
+                "friction_pct": {"sigma": 10.0},
+                "nx_bias_mg": {"sigma": 2.0},
+            },
+        }
+    )
+    opt = StatsOptions(trials=10)
+    d = [draw_trial(nom, opt, 5, i) for i in range(3000)]
+    t = np.array([x["weather.isa_dev_c"] for x in d])
+    assert np.mean(t) == pytest.approx(5.0, abs=0.2) and np.std(t) == pytest.approx(3.0, rel=0.05)
+    w = np.array([x["weather.wind_speed_mps"] for x in d])
+    assert np.max(np.abs(w - 4.0)) <= math.sqrt(3.0) + 1e-9
+    f = np.array([x["airfield.friction_factor"] for x in d])
+    assert np.std(f) == pytest.approx(0.10, rel=0.05)
+    assert all(x["prediction.sensor_bias_mg"] == 2.0 for x in d)
+    # mass and CG draws are the same with or without the extra factors
+    plain = derive(nom, {"random": {}})
+    assert draw_trial(plain, opt, 5, 3)["mass.gross_kg"] == d[3]["mass.gross_kg"]
+    with pytest.raises(ScenarioError, match=r"random.temperature_c.sigma"):
+        scenario_from_dict({"random": {"temperature_c": {"sigma": -1.0}}})
+
+
+def test_friction_and_sensitivity_trends() -> None:
+    """Less rolling friction, a shorter roll; heavier, a later X_TVV; headwind, an earlier one."""
+    from app.campaign import sensitivity
+    from app.runner import run_scenario
+
+    sc = derive(Scenario(), {"mass.gross_kg": 105000.0})
+    lo = run_scenario(derive(sc, {"airfield.friction_factor": 0.5})).summary
+    hi = run_scenario(derive(sc, {"airfield.friction_factor": 1.5})).summary
+    assert lo["x_vr_m"] < hi["x_vr_m"]
+    s = sensitivity(sc)
+    assert s["per_tonne"]["x_tvv_m"] > 0.0
+    assert s["per_kt_headwind"]["x_tvv_m"] < 0.0
+    assert s["per_pct_thrust"] is None
