@@ -454,6 +454,77 @@ def cmd_campaign_stats(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _floats(text: str, name: str) -> tuple[float, ...]:
+    try:
+        return tuple(float(x) for x in text.split(",") if x.strip())
+    except ValueError:
+        raise ScenarioError(
+            [f"{name}: {text!r} is not a comma-separated list of numbers"]
+        ) from None
+
+
+def cmd_campaign_series(args: argparse.Namespace) -> int:
+    """The paper's series of takeoffs over masses, obstacles and an early engine failure."""
+    from app.campaign import (
+        SeriesOptions,
+        run_series_campaign,
+        series_claims,
+        series_table,
+        tqdm_progress,
+        write_series_plot,
+    )
+    from app.results import ResultsDB
+
+    try:
+        opt = SeriesOptions(
+            masses=args.masses,
+            heights_m=_floats(args.heights, "--heights"),
+            distances_m=_floats(args.distances, "--distances"),
+            failure=args.failure,
+            failure_speed_kmh=args.failure_speed_kmh,
+        )
+        sc = build_scenario(args.scenario, args.set or [])
+    except ScenarioError as exc:
+        return _bad_input(exc.problems)
+    problems = opt.check()
+    if problems:
+        return _bad_input(problems)
+    db = ResultsDB(Path(args.db))
+    progress = None if args.no_progress else tqdm_progress(0)  # the total comes with the run
+    try:
+        camp = run_series_campaign(
+            sc, opt, db, workers=args.workers, progress=progress, dask_address=args.dask
+        )
+    except (RuntimeError, OSError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    rows = series_table(db, camp)
+    claims = series_claims(rows)
+    if args.plot:
+        write_series_plot(rows, args.plot)
+    if args.json:
+        print(
+            json.dumps({"campaign": camp.id, "db": str(args.db), "points": rows, "claims": claims})
+        )
+    else:
+        print(f"series {camp.id} ({camp.scenario_name}) in {args.db}: {len(rows)} points")
+        print(
+            f"{'mass t':>7} {'h m':>5} {'dist m':>7} {'fail':>5} {'X_TVV':>8} {'X_V1':>7} {'lead':>7} {'reserve':>8}  outcome"
+        )
+        f = lambda v: "-" if v is None else f"{v:.0f}"  # noqa: E731
+        for r in rows:
+            print(
+                f"{r['mass_kg'] / 1000:7.1f} {r['obstacle_height_m']:5.0f} {r['obstacle_distance_m']:7.0f} "
+                f"{'yes' if r['engine_failed'] else 'no':>5} {f(r['x_tvv_m']):>8} {f(r['x_v1_m']):>7} "
+                f"{f(r['lead_m']):>7} {f(r['runway_reserve_m']):>8}  {r['outcome'] or r['status']}"
+            )
+        for k, v in claims.items():
+            print(
+                f"claim {k}: {v['held']}/{v['points']} points {'hold' if v['holds'] else 'do not all hold'}"
+            )
+    return EXIT_OK
+
+
 def cmd_campaign_list(args: argparse.Namespace) -> int:
     """The campaigns stored in a results database."""
     from app.results import ResultsDB
@@ -597,6 +668,25 @@ def make_parser() -> argparse.ArgumentParser:
     )
     cs.add_argument("--json", action="store_true")
     cs.set_defaults(func=cmd_campaign_stats)
+    se = csub.add_parser("series", help="the paper's series: masses, obstacles, engine failure")
+    se.add_argument("scenario", nargs="?", help="the base scenario (default: embedded)")
+    se.add_argument("--set", action="append", metavar="KEY=VALUE")
+    se.add_argument("--masses", type=int, default=5, help="masses from the lightest to the maximum")
+    se.add_argument("--heights", default="50,100,150", help="obstacle heights, m")
+    se.add_argument(
+        "--distances", default="500,1000,1500,2000,2500,3000", help="past the runway end, m"
+    )
+    se.add_argument("--failure", choices=["both", "none", "early"], default="both")
+    se.add_argument(
+        "--failure-speed-kmh", type=float, default=100.0, help="the early failure's CAS"
+    )
+    se.add_argument("--db", default=str(DEFAULT_DB))
+    se.add_argument("--workers", type=int, default=None)
+    se.add_argument("--dask", metavar="tcp://HOST:PORT")
+    se.add_argument("--plot", metavar="FILE.html", help="X_TVV against the obstacle distance")
+    se.add_argument("--no-progress", action="store_true")
+    se.add_argument("--json", action="store_true")
+    se.set_defaults(func=cmd_campaign_series)
     cl = csub.add_parser("list", help="campaigns in the database")
     cl.add_argument("--db", default=str(DEFAULT_DB))
     cl.add_argument("--json", action="store_true")

@@ -286,3 +286,61 @@ def test_friction_and_sensitivity_trends() -> None:
     assert s["per_tonne"]["x_tvv_m"] > 0.0
     assert s["per_kt_headwind"]["x_tvv_m"] < 0.0
     assert s["per_pct_thrust"] is None
+
+
+def test_series_grid_table_and_claims(tmp_path: Path) -> None:
+    """The series runs its grid once (resumable), X_TVV moves earlier as the obstacle moves away,
+    and the claims are judged point by point."""
+    from app.campaign import SeriesOptions, run_series_campaign, series_claims, series_table
+
+    db = ResultsDB(tmp_path / "s.sqlite")
+    opt = SeriesOptions(masses=2, heights_m=(100.0,), distances_m=(500.0, 2500.0), failure="none")
+    camp = run_series_campaign(Scenario(), opt, db, workers=2)
+    rows = series_table(db, camp)
+    assert len(rows) == 4 and {r["mass_kg"] for r in rows} == {62000.0, 115000.0}
+    for m in (62000.0, 115000.0):
+        near, far = (
+            next(r for r in rows if r["mass_kg"] == m and r["obstacle_distance_m"] == d)
+            for d in (500.0, 2500.0)
+        )
+        assert far["x_tvv_m"] is not None
+        assert near["x_tvv_m"] is None or far["x_tvv_m"] < near["x_tvv_m"]
+    again = run_series_campaign(Scenario(), opt, db, workers=2)
+    assert again.id == camp.id and len(db.trials(camp.id)) == 4
+    c = series_claims(
+        [
+            {
+                "engine_failed": False,
+                "status": "ok",
+                "obstacle_distance_m": 1600.0,
+                "x_tvv_m": 900.0,
+                "x_vr_m": 1000.0,
+                "possible_from_start": False,
+                "mass_kg": 1.0,
+                "obstacle_height_m": 1.0,
+            },
+            {
+                "engine_failed": False,
+                "status": "ok",
+                "obstacle_distance_m": 2500.0,
+                "x_tvv_m": 1200.0,
+                "x_vr_m": 1000.0,
+                "possible_from_start": False,
+                "mass_kg": 2.0,
+                "obstacle_height_m": 1.0,
+            },
+            {
+                "engine_failed": True,
+                "status": "ok",
+                "obstacle_distance_m": 2500.0,
+                "x_tvv_m": None,
+                "x_vr_m": None,
+                "possible_from_start": False,
+                "mass_kg": 3.0,
+                "obstacle_height_m": 1.0,
+            },
+        ]
+    )
+    b15, b20 = c["beyond_1500_m_energy_before_vr"], c["beyond_2000_m_from_the_start"]
+    assert (b15["points"], b15["held"], b15["holds"]) == (2, 1, False)
+    assert (b20["points"], b20["held"]) == (1, 0) and b20["exceptions"][0]["mass_kg"] == 2.0
