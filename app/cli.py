@@ -549,7 +549,10 @@ def cmd_campaign_export(args: argparse.Namespace) -> int:
     camp = db.campaign(args.campaign)
     if camp is None:
         return _bad_input([f"campaign {args.campaign!r}: not in {args.db} (see `campaign list`)"])
-    n = db.export_csv(camp.id, Path(args.out))
+    try:
+        n = db.export(camp.id, Path(args.out))
+    except ValueError as exc:
+        return _bad_input([str(exc)])
     print(f"{n} trials of {camp.id} written to {args.out}")
     return EXIT_OK
 
@@ -691,9 +694,9 @@ def make_parser() -> argparse.ArgumentParser:
     cl.add_argument("--db", default=str(DEFAULT_DB))
     cl.add_argument("--json", action="store_true")
     cl.set_defaults(func=cmd_campaign_list)
-    ce = csub.add_parser("export", help="a campaign's trials as CSV")
+    ce = csub.add_parser("export", help="a campaign's trials as CSV or Parquet")
     ce.add_argument("campaign", help="campaign id (or a unique prefix)")
-    ce.add_argument("--out", required=True, metavar="FILE.csv")
+    ce.add_argument("--out", required=True, metavar="FILE.csv|FILE.parquet")
     ce.add_argument("--db", default=str(DEFAULT_DB))
     ce.set_defaults(func=cmd_campaign_export)
     rp = sub.add_parser("report", help="a campaign's report as one HTML file")

@@ -188,6 +188,54 @@ class ResultsDB:
             for r in rows
         ]
 
+    def export(self, campaign_id: str, path: Path) -> int:
+        """Write a campaign's trials as .csv or .parquet (provenance in the schema metadata)."""
+        suffix = path.suffix.lower()
+        if suffix == ".csv":
+            return self.export_csv(campaign_id, path)
+        if suffix != ".parquet":
+            raise ValueError(f"--out {path}: extension must be .csv or .parquet")
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        camp = self.campaign(campaign_id)
+        if camp is None:
+            raise KeyError(f"campaign {campaign_id!r}: not in {self.path}")
+        rows = self.trials(camp.id)
+        in_keys = sorted({k for r in rows for k in r["inputs"]})
+        out_keys = sorted({k for r in rows for k in r["outputs"]})
+        cols: dict[str, list[Any]] = {
+            "idx": [r["idx"] for r in rows],
+            "seed": [r["seed"] for r in rows],
+            "status": [r["status"] for r in rows],
+            "reason": [r["reason"] for r in rows],
+        }
+        for k in in_keys:
+            cols[k] = [r["inputs"].get(k) for r in rows]
+        for k in out_keys:
+            vals = [r["outputs"].get(k) for r in rows]
+            if any(isinstance(v, float) for v in vals):  # ints and floats of one figure: floats
+                vals = [
+                    float(v) if isinstance(v, int | float) and not isinstance(v, bool) else v
+                    for v in vals
+                ]
+            cols[k] = vals
+        table = pa.table(cols)
+        prov = {
+            "campaign": camp.id,
+            "kind": camp.kind,
+            "scenario": camp.scenario_name,
+            "scenario_hash": camp.scenario_hash,
+            "seed": camp.seed,
+            "code_version": camp.code_version,
+            "options": camp.options,
+        }
+        table = table.replace_schema_metadata({b"takeoff_stand": json.dumps(prov).encode()})
+        tmp = path.with_name(f".{path.name}.tmp")
+        pq.write_table(table, tmp)
+        tmp.replace(path)
+        return len(rows)
+
     def export_csv(self, campaign_id: str, path: Path) -> int:
         """Write a campaign's trials as CSV with a provenance header; the number of rows."""
         camp = self.campaign(campaign_id)

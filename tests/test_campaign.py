@@ -168,6 +168,13 @@ def test_failed_trials_are_recorded_and_the_campaign_goes_on(tmp_path: Path) -> 
     assert db.export_csv(camp.id, out) == 8
     text = out.read_text()
     assert text.startswith("# campaign: ") and "mass.cg_mac" in text
+    import pyarrow.parquet as pq
+
+    pq_path = tmp_path / "f.parquet"
+    assert db.export(camp.id, pq_path) == 8
+    t = pq.read_table(pq_path)
+    assert t.num_rows == 8 and "mass.cg_mac" in t.column_names
+    assert json.loads(t.schema.metadata[b"takeoff_stand"])["campaign"] == camp.id
     rep = tmp_path / "f.html"
     r = subprocess.run(
         [
