@@ -188,6 +188,30 @@ class ResultsDB:
             for r in rows
         ]
 
+    def _export_parts(
+        self, campaign_id: str
+    ) -> tuple[list[dict[str, Any]], list[str], list[str], dict[str, Any]]:
+        """A campaign to export: its trials, their input and output keys, its provenance."""
+        camp = self.campaign(campaign_id)
+        if camp is None:
+            raise KeyError(f"campaign {campaign_id!r}: not in {self.path}")
+        rows = self.trials(camp.id)
+        prov = {
+            "campaign": camp.id,
+            "kind": camp.kind,
+            "scenario": camp.scenario_name,
+            "scenario_hash": camp.scenario_hash,
+            "seed": camp.seed,
+            "code_version": camp.code_version,
+            "options": camp.options,
+        }
+        return (
+            rows,
+            sorted({k for r in rows for k in r["inputs"]}),
+            sorted({k for r in rows for k in r["outputs"]}),
+            prov,
+        )
+
     def export(self, campaign_id: str, path: Path) -> int:
         """Write a campaign's trials as .csv or .parquet (provenance in the schema metadata)."""
         suffix = path.suffix.lower()
@@ -198,12 +222,7 @@ class ResultsDB:
         import pyarrow as pa
         import pyarrow.parquet as pq
 
-        camp = self.campaign(campaign_id)
-        if camp is None:
-            raise KeyError(f"campaign {campaign_id!r}: not in {self.path}")
-        rows = self.trials(camp.id)
-        in_keys = sorted({k for r in rows for k in r["inputs"]})
-        out_keys = sorted({k for r in rows for k in r["outputs"]})
+        rows, in_keys, out_keys, prov = self._export_parts(campaign_id)
         cols: dict[str, list[Any]] = {
             "idx": [r["idx"] for r in rows],
             "seed": [r["seed"] for r in rows],
@@ -221,15 +240,6 @@ class ResultsDB:
                 ]
             cols[k] = vals
         table = pa.table(cols)
-        prov = {
-            "campaign": camp.id,
-            "kind": camp.kind,
-            "scenario": camp.scenario_name,
-            "scenario_hash": camp.scenario_hash,
-            "seed": camp.seed,
-            "code_version": camp.code_version,
-            "options": camp.options,
-        }
         table = table.replace_schema_metadata({b"takeoff_stand": json.dumps(prov).encode()})
         tmp = path.with_name(f".{path.name}.tmp")
         pq.write_table(table, tmp)
@@ -238,24 +248,11 @@ class ResultsDB:
 
     def export_csv(self, campaign_id: str, path: Path) -> int:
         """Write a campaign's trials as CSV with a provenance header; the number of rows."""
-        camp = self.campaign(campaign_id)
-        if camp is None:
-            raise KeyError(f"campaign {campaign_id!r}: not in {self.path}")
-        rows = self.trials(camp.id)
-        in_keys = sorted({k for r in rows for k in r["inputs"]})
-        out_keys = sorted({k for r in rows for k in r["outputs"]})
+        rows, in_keys, out_keys, prov = self._export_parts(campaign_id)
         tmp = path.with_name(f".{path.name}.tmp")
         with tmp.open("w", newline="", encoding="utf-8") as f:
-            for k, v in (
-                ("campaign", camp.id),
-                ("kind", camp.kind),
-                ("scenario", camp.scenario_name),
-                ("scenario_hash", camp.scenario_hash),
-                ("seed", camp.seed),
-                ("code_version", camp.code_version),
-                ("options", json.dumps(camp.options, sort_keys=True)),
-            ):
-                f.write(f"# {k}: {v}\n")
+            for k, v in prov.items():
+                f.write(f"# {k}: {json.dumps(v, sort_keys=True) if isinstance(v, dict) else v}\n")
             w = csv.writer(f)
             w.writerow(["idx", "seed", "status", "reason", *in_keys, *out_keys])
             for r in rows:
