@@ -91,16 +91,14 @@ def draw_trial(nominal: Scenario, opt: StatsOptions, seed: int, idx: int) -> dic
     """Trial idx's random inputs (dotted scenario keys), from its own seeded generator."""
     rng = np.random.default_rng([seed, idx])
 
-    def dev(three_sigma_frac: float) -> float:
-        sigma = three_sigma_frac / 3.0
-        if opt.dist == "uniform":  # the same sigma: half-width sqrt(3) sigma
-            return float(rng.uniform(-math.sqrt(3.0) * sigma, math.sqrt(3.0) * sigma))
-        return float(rng.normal(0.0, sigma))
-
     m0, cg0 = nominal.mass.gross_kg, nominal.mass.cg_mac
     out: dict[str, Any] = {
-        "mass.gross_kg": round(m0 * (1.0 + dev(opt.mass_3sigma_pct / 100.0)), 3),
-        "mass.cg_mac": round(cg0 * (1.0 + dev(opt.cg_3sigma_pct / 100.0)), 6),
+        "mass.gross_kg": round(
+            m0 * (1.0 + _draw(rng, opt.mass_3sigma_pct / 100.0 / 3.0, opt.dist)), 3
+        ),
+        "mass.cg_mac": round(
+            cg0 * (1.0 + _draw(rng, opt.cg_3sigma_pct / 100.0 / 3.0, opt.dist)), 6
+        ),
         "sim.seed": int(rng.integers(0, 2**31 - 1)),
     }
     out.update(draw_factors(nominal, rng))

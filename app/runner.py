@@ -70,24 +70,44 @@ def monitor_constants(sim: TakeoffSim) -> Constants:
     )
 
 
+class Accelerometer:
+    """The measured n_x sample by sample: ideal, or MEMS bias + white noise (seeded).
+
+    measured_nx draws the same numbers in the same order over a whole run at once.
+    """
+
+    def __init__(self, sc: Scenario) -> None:
+        p = sc.prediction
+        self.active = not (
+            p.sensor == "ideal" and p.sensor_bias_mg is None and p.sensor_noise_mg is None
+        )
+        bias_mg = (
+            p.sensor_bias_mg
+            if p.sensor_bias_mg is not None
+            else (MEMS_BIAS_MG if p.sensor == "mems" else 0.0)
+        )
+        self.noise_g = (
+            p.sensor_noise_mg
+            if p.sensor_noise_mg is not None
+            else (MEMS_NOISE_MG if p.sensor == "mems" else 0.0)
+        ) * 1e-3
+        self.rng = np.random.default_rng([sc.sim.seed, 0xACCE1])
+        self.bias_g = float(self.rng.normal(0.0, bias_mg * 1e-3)) if self.active else 0.0
+
+    def measure(self, nx_true: float) -> float:
+        """One measured sample of n_x from the true one, g."""
+        if not self.active:
+            return nx_true
+        return nx_true + self.bias_g + float(self.rng.normal(0.0, self.noise_g))
+
+
 def measured_nx(sc: Scenario, nx_true: np.ndarray) -> np.ndarray:
-    """The accelerometer's n_x: ideal, or a MEMS unit with a per-run bias and white noise (seeded)."""
-    p = sc.prediction
-    if p.sensor == "ideal" and p.sensor_bias_mg is None and p.sensor_noise_mg is None:
+    """The accelerometer's n_x over a whole run: ideal, or a MEMS unit with a per-run bias and
+    white noise (seeded), the same draws as Accelerometer.measure sample by sample."""
+    acc = Accelerometer(sc)
+    if not acc.active:
         return nx_true
-    bias_mg = (
-        p.sensor_bias_mg
-        if p.sensor_bias_mg is not None
-        else (MEMS_BIAS_MG if p.sensor == "mems" else 0.0)
-    )
-    noise_mg = (
-        p.sensor_noise_mg
-        if p.sensor_noise_mg is not None
-        else (MEMS_NOISE_MG if p.sensor == "mems" else 0.0)
-    )
-    rng = np.random.default_rng([sc.sim.seed, 0xACCE1])
-    bias = rng.normal(0.0, bias_mg * 1e-3)
-    return nx_true + bias + rng.normal(0.0, noise_mg * 1e-3, size=len(nx_true))
+    return nx_true + acc.bias_g + acc.rng.normal(0.0, acc.noise_g, size=len(nx_true))
 
 
 BRAKE_RELEASE_SETTLE_S = 0.3

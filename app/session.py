@@ -19,8 +19,7 @@ import numpy as np
 
 from app.runner import (
     BRAKE_RELEASE_SETTLE_S,
-    MEMS_BIAS_MG,
-    MEMS_NOISE_MG,
+    Accelerometer,
     RunResult,
     assess,
     effective_scenario,
@@ -39,37 +38,6 @@ CHUNK_CONTROL_STEPS = 15
 """Most control steps per slice of the simulation thread when paced (1 s of flight)."""
 FULL_SPEED_CHUNK = 60
 """Control steps per slice at full speed (4 s of flight, a few ms): fewer thread hand-overs."""
-
-
-class Accelerometer:
-    """The measured n_x sample by sample: ideal, or MEMS bias + white noise (seeded).
-
-    Draws the same numbers in the same order as `app.runner.measured_nx` over a whole run.
-    """
-
-    def __init__(self, sc: Scenario) -> None:
-        p = sc.prediction
-        self.active = not (
-            p.sensor == "ideal" and p.sensor_bias_mg is None and p.sensor_noise_mg is None
-        )
-        bias_mg = (
-            p.sensor_bias_mg
-            if p.sensor_bias_mg is not None
-            else (MEMS_BIAS_MG if p.sensor == "mems" else 0.0)
-        )
-        self.noise_g = (
-            p.sensor_noise_mg
-            if p.sensor_noise_mg is not None
-            else (MEMS_NOISE_MG if p.sensor == "mems" else 0.0)
-        ) * 1e-3
-        self.rng = np.random.default_rng([sc.sim.seed, 0xACCE1])
-        self.bias_g = float(self.rng.normal(0.0, bias_mg * 1e-3)) if self.active else 0.0
-
-    def measure(self, nx_true: float) -> float:
-        """One measured sample of n_x from the true one, g."""
-        if not self.active:
-            return nx_true
-        return nx_true + self.bias_g + float(self.rng.normal(0.0, self.noise_g))
 
 
 def live_active_time_s(events: list[dict[str, Any]]) -> float | None:

@@ -18,8 +18,15 @@ import numpy as np
 import pytest
 
 from app.library import ScenarioLibrary, scenario_toml
-from app.runner import assess, effective_scenario, monitor_config, monitor_constants, run_scenario
-from app.session import MAX_ACCELERATION, Accelerometer, LiveRun, StandSession
+from app.runner import (
+    Accelerometer,
+    assess,
+    effective_scenario,
+    monitor_config,
+    monitor_constants,
+    run_scenario,
+)
+from app.session import MAX_ACCELERATION, LiveRun, StandSession
 from dynamics.scenario import Scenario, ScenarioError, derive, load_scenario
 from dynamics.takeoff import TakeoffSim
 from predictors.monitor import StreamingPredictor

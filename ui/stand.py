@@ -13,6 +13,7 @@ import math
 import socket
 import threading
 import time
+from bisect import bisect_left
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -366,9 +367,10 @@ class StandServer:
             n = 0
             if run is not None and run.frames:
                 if replay:
-                    ts = [f.t_s for f in run.frames]
-                    i = int(np.searchsorted(ts, (self.replay_t or 0.0) + 1e-9)) - 1
-                    n = max(1, min(i + 1, len(run.frames)))
+                    t = (self.replay_t or 0.0) + 1e-9
+                    n = max(
+                        1, min(bisect_left(run.frames, t, key=lambda f: f.t_s), len(run.frames))
+                    )
                 else:
                     n = len(run.frames)
                 frame = run.frames[n - 1]
