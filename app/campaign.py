@@ -23,6 +23,7 @@ import time
 from collections.abc import Callable
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import asdict, dataclass
+from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
@@ -134,28 +135,51 @@ def draw_factors(nominal: Scenario, rng: np.random.Generator) -> dict[str, Any]:
         out["airfield.friction_factor"] = round(
             min(2.0, max(0.3, a.friction_factor * (1.0 + d / 100.0))), 6
         )
-    if r.nx_bias_mg is not None:  # the sensor draws its bias per run from the trial's seed
+    # the sensor draws its bias per run and its noise per sample from the trial's seed
+    sensor_kinds = set()
+    if r.nx_bias_mg is not None:
         out["prediction.sensor_bias_mg"] = r.nx_bias_mg.sigma
+        sensor_kinds.add(r.nx_bias_mg.kind)
     if r.nx_noise_mg is not None:
         out["prediction.sensor_noise_mg"] = r.nx_noise_mg.sigma
+        sensor_kinds.add(r.nx_noise_mg.kind)
+    if sensor_kinds:  # one distribution for the sensor (the table refuses two different kinds)
+        out["prediction.sensor_dist"] = sensor_kinds.pop()
+    # drawn after the factors above, so adding them leaves earlier campaigns' draws unchanged
+    if r.thrust_pct is not None:
+        d = _draw(rng, r.thrust_pct.sigma, r.thrust_pct.kind)
+        out["engines.thrust_factor"] = round(
+            min(1.15, max(0.8, nominal.engines.thrust_factor * (1.0 + d / 100.0))), 6
+        )
+    if r.gust_mps is not None:  # the level is the gust's sigma; each trial its own history
+        out["weather.gust_mps"] = r.gust_mps.sigma
+        out["weather.gust_dist"] = r.gust_mps.kind
+        out["weather.turbulence_seed"] = int(rng.integers(0, 2**31 - 1))
     return out
 
 
-def run_trial(scenario_json: str, changes: dict[str, Any]) -> dict[str, Any]:
-    """One trial in a worker: its status, reason and the stored figures (never raises)."""
+def run_trial(
+    scenario_json: str, changes: dict[str, Any], keep_series: bool = False
+) -> dict[str, Any]:
+    """One trial in a worker: its status, reason and the stored figures (never raises);
+    with keep_series also its time series as Parquet bytes (written by the one DB writer)."""
     from app.runner import run_scenario
 
     t0 = time.perf_counter()
     try:
         sc = derive(scenario_from_dict(json.loads(scenario_json)), changes)
-        s = run_scenario(sc).summary
+        res = run_scenario(sc)
+        s = res.summary
         status = "diverged" if s["outcome"] in FAILED_OUTCOMES else "ok"
-        return {
+        out = {
             "status": status,
             "reason": s["outcome_reason"] if status != "ok" else "",
             "outputs": {k: s.get(k) for k in OUTPUT_KEYS},
             "wall_s": time.perf_counter() - t0,
         }
+        if keep_series:
+            out["series_parquet"] = series_parquet(res.series, {"scenario_hash": sc.content_hash()})
+        return out
     except Exception as exc:  # recorded with its reason; the campaign goes on
         return {
             "status": "error",
@@ -163,6 +187,46 @@ def run_trial(scenario_json: str, changes: dict[str, Any]) -> dict[str, Any]:
             "outputs": {},
             "wall_s": time.perf_counter() - t0,
         }
+
+
+def series_parquet(series: dict[str, np.ndarray], meta: dict[str, Any]) -> bytes:
+    """A run's time series as Parquet bytes (SI columns), with meta in the schema."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    table = pa.table({k: pa.array(np.asarray(v)) for k, v in series.items()})
+    table = table.replace_schema_metadata({b"takeoff_stand": json.dumps(meta).encode()})
+    buf = pa.BufferOutputStream()
+    pq.write_table(table, buf, compression="zstd")
+    return bytes(buf.getvalue().to_pybytes())
+
+
+def series_dir(db_path: Path, campaign_id: str) -> Path:
+    """Where a campaign's per-trial time series are kept: beside the database file."""
+    return db_path.parent / f"{db_path.stem}.series" / campaign_id
+
+
+def series_file(db_path: Path, campaign_id: str, idx: int) -> Path:
+    """The Parquet file of trial idx's time series."""
+    return series_dir(db_path, campaign_id) / f"{idx:06d}.parquet"
+
+
+def read_trial_series(db_path: Path, campaign_id: str, idx: int) -> dict[str, np.ndarray] | None:
+    """Trial idx's stored time series (SI columns), or None when it was not kept."""
+    import pyarrow.parquet as pq
+
+    path = series_file(db_path, campaign_id, idx)
+    if not path.exists():
+        return None
+    t = pq.read_table(path)
+    return {name: t.column(name).to_numpy() for name in t.column_names}
+
+
+def _write_atomic(path: Path, data: bytes) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp.write_bytes(data)
+    os.replace(tmp, path)
 
 
 def trial_scenario(nominal: Scenario, opt: StatsOptions) -> Scenario:
@@ -196,10 +260,12 @@ def run_stats_campaign(
     progress: Progress | None = None,
     stop_after: int | None = None,
     dask_address: str | None = None,
+    keep_series: bool = False,
 ) -> Campaign:
     """Run (or resume) a statistical campaign to its last trial; returns its header.
 
-    stop_after: record at most that many new trials, then return (tests of resumption).
+    stop_after: record at most that many new trials, then return (tests of resumption);
+    keep_series: keep each trial's time series as Parquet beside the database.
     """
     seed = secrets.randbelow(2**31 - 1) if seed is None else seed
     options = asdict(opt)
@@ -229,6 +295,7 @@ def run_stats_campaign(
         progress,
         stop_after,
         dask_address,
+        keep_series,
     )
 
 
@@ -240,9 +307,12 @@ def execute(
     progress: Progress | None = None,
     stop_after: int | None = None,
     dask_address: str | None = None,
+    keep_series: bool = False,
 ) -> Campaign:
     """Run a stored campaign's missing trials (local processes, or a Dask cluster) and record
-    each as it comes back; draw(i) gives trial i's scenario changes (with its sim.seed)."""
+    each as it comes back; draw(i) gives trial i's scenario changes (with its sim.seed).
+    With keep_series each trial's time series is written beside the database before its row
+    (a trial killed between the two is run again and its file replaced)."""
     have = db.done_indices(camp.id)
     todo = [i for i in range(camp.trials) if i not in have]
     done = camp.trials - len(todo)
@@ -257,6 +327,11 @@ def execute(
 
     def store(i: int, res: dict[str, Any]) -> None:
         nonlocal done
+        blob = res.pop("series_parquet", None)
+        if blob is not None:
+            path = series_file(db.path, camp.id, i)
+            _write_atomic(path, blob)
+            res["outputs"]["series_file"] = str(path.relative_to(db.path.parent))
         row = {"seed": draws[i].get("sim.seed", 0), "inputs": draws[i], **res}
         if db.record(camp, i, row):
             done += 1
@@ -264,17 +339,17 @@ def execute(
             progress(done, camp.trials)
 
     if dask_address is not None:
-        _run_on_dask(dask_address, camp.scenario_json, todo, draws, store)
+        _run_on_dask(dask_address, camp.scenario_json, todo, draws, store, keep_series)
         return camp
     if n_workers == 1:
         for i in todo:
-            store(i, run_trial(camp.scenario_json, draws[i]))
+            store(i, run_trial(camp.scenario_json, draws[i], keep_series))
         return camp
     with ProcessPoolExecutor(max_workers=n_workers) as ex:
         pending: dict[Future[dict[str, Any]], int] = {}
         it = iter(todo)
         for i in it:  # keep every worker busy with a small queue, no more
-            pending[ex.submit(run_trial, camp.scenario_json, draws[i])] = i
+            pending[ex.submit(run_trial, camp.scenario_json, draws[i], keep_series)] = i
             if len(pending) >= 2 * n_workers:
                 break
         while pending:
@@ -284,7 +359,7 @@ def execute(
                 store(i, fut.result())
                 nxt = next(it, None)
                 if nxt is not None:
-                    pending[ex.submit(run_trial, camp.scenario_json, draws[nxt])] = nxt
+                    pending[ex.submit(run_trial, camp.scenario_json, draws[nxt], keep_series)] = nxt
     return camp
 
 
@@ -294,6 +369,7 @@ def _run_on_dask(
     todo: list[int],
     draws: dict[int, dict[str, Any]],
     store: Callable[[int, dict[str, Any]], None],
+    keep_series: bool = False,
 ) -> None:
     """Send the trials to a Dask cluster (dask.distributed), a bounded window at a time; the
     results come back to this process, the one writer of the database."""
@@ -307,14 +383,17 @@ def _run_on_dask(
         window = max(2, 2 * sum(client.nthreads().values()))
         it = iter(todo)
         first = [next(it) for _ in range(min(window, len(todo)))]
-        futs = {client.submit(run_trial, scenario_json, draws[i], pure=False): i for i in first}
+        futs = {
+            client.submit(run_trial, scenario_json, draws[i], keep_series, pure=False): i
+            for i in first
+        }
         ac = as_completed(list(futs))
         for fut in ac:
             i = futs.pop(fut)
             store(i, fut.result())
             nxt = next(it, None)
             if nxt is not None:
-                f2 = client.submit(run_trial, scenario_json, draws[nxt], pure=False)
+                f2 = client.submit(run_trial, scenario_json, draws[nxt], keep_series, pure=False)
                 futs[f2] = nxt
                 ac.add(f2)
 
@@ -400,8 +479,9 @@ def tqdm_progress(total_hint: int) -> Progress:
 
 
 def sensitivity(nominal: Scenario, opt: StatsOptions | None = None) -> dict[str, Any]:
-    """Change of X_TVV and of its error per tonne, per degC, per kt of headwind (central
-    differences around the nominal, the crew's takeoff data held as in the campaign)."""
+    """Change of X_TVV and of its error (m) per tonne, per degC, per kt of headwind and per 1 %
+    thrust (central differences around the nominal, the crew's takeoff data held as in the
+    campaign)."""
     from app.runner import run_scenario
     from dynamics.units import KT_MPS
 
@@ -420,6 +500,8 @@ def sensitivity(nominal: Scenario, opt: StatsOptions | None = None) -> dict[str,
         }
 
     m, dev = base.mass.gross_kg, base.weather.isa_dev_c
+    k0 = base.engines.thrust_factor
+    k_lo, k_hi = max(0.8, round(k0 - 0.02, 6)), min(1.15, round(k0 + 0.02, 6))
     wind = 2.0 * KT_MPS
     return {
         "per_tonne": central({"mass.gross_kg": m - 1000.0}, {"mass.gross_kg": m + 1000.0}, 2.0),
@@ -435,9 +517,11 @@ def sensitivity(nominal: Scenario, opt: StatsOptions | None = None) -> dict[str,
             {"weather.wind_speed_mps": wind, "weather.wind_from_deg": hdg % 360.0},
             4.0,
         ),
-        "per_pct_thrust": None,
-        "note": "per 1 % thrust: the model has no engine-thrust scatter yet (left for later); "
-        "the others hold the crew's V-speeds of the nominal loading",
+        "per_pct_thrust": central(
+            {"engines.thrust_factor": k_lo}, {"engines.thrust_factor": k_hi}, (k_hi - k_lo) * 100
+        ),
+        "note": "central differences around the nominal; all hold the crew's V-speeds of the "
+        "nominal loading (the thrust scatter is not known to the crew)",
     }
 
 
@@ -498,6 +582,7 @@ def run_series_campaign(
     workers: int | None = None,
     progress: Progress | None = None,
     dask_address: str | None = None,
+    keep_series: bool = False,
 ) -> Campaign:
     """Run (or resume) the series; each point with its own takeoff data (the crew's card)."""
     options = asdict(opt)
@@ -517,7 +602,7 @@ def run_series_campaign(
             code_version(),
         )
     )
-    return execute(camp, db, lambda i: pts[i], workers, progress, None, dask_address)
+    return execute(camp, db, lambda i: pts[i], workers, progress, None, dask_address, keep_series)
 
 
 CLAIM_START_M = 50.0

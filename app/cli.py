@@ -45,7 +45,6 @@ def build_scenario(ref: str | None, overrides: list[str]) -> Scenario:
     if ref is not None:
         path = resolve_scenario_path(ref)
         data = load_scenario_dict(path)
-        data.pop("expect", None)
     return scenario_from_dict(apply_overrides(data, overrides))
 
 
@@ -141,6 +140,39 @@ def cmd_schema(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def cmd_check(args: argparse.Namespace) -> int:
+    """Run every scenario under the paths and hold it to its [expect] table; 1 if any fails."""
+    import os
+    import time
+
+    from app.check import CheckUsageError, discover, run_checks, write_junit
+
+    jobs = args.jobs if args.jobs is not None else (os.cpu_count() or 1)
+    if jobs < 1:
+        return _bad_input([f"--jobs: {jobs} (allowed: 1 or more)"])
+    here = Path.cwd()
+    default = SCENARIOS_DIR.relative_to(here) if SCENARIOS_DIR.is_relative_to(here) else None
+    paths = [Path(p) for p in args.paths] if args.paths else [default or SCENARIOS_DIR]
+    try:  # the operator's git-ignored folder is checked only when named
+        files = discover(paths, skip_dirs=[USER_SCENARIOS_DIR])
+    except CheckUsageError as exc:
+        return _bad_input([str(exc)])
+    if args.junit and Path(args.junit).is_dir():
+        return _bad_input([f"--junit: {args.junit!r} is a folder (allowed: a file name)"])
+    t0 = time.perf_counter()
+    results = run_checks(files, jobs, report=lambda r: print(r.line(), flush=True))
+    total_s = time.perf_counter() - t0
+    n, n_fail = len(results), sum(not r.passed for r in results)
+    procs = min(jobs, n)
+    print(
+        f"{n} scenario{'s' * (n != 1)}: {n - n_fail} passed, {n_fail} failed "
+        f"({total_s:.1f} s, {procs} process{'es' * (procs != 1)})"
+    )
+    if args.junit:
+        write_junit(results, Path(args.junit), total_s)
+    return EXIT_INTERNAL if n_fail else EXIT_OK
+
+
 def cmd_list(args: argparse.Namespace) -> int:
     """List the aircraft types and the shipped scenarios."""
     from dynamics.catalog import aircraft_type, known_aircraft
@@ -196,7 +228,6 @@ def _scenarios(refs: list[str], overrides: list[str]) -> list[Scenario]:
         files = sorted(p.glob("*.toml")) if p.is_dir() else [resolve_scenario_path(ref)]
         for f in files:
             data = load_scenario_dict(f)
-            data.pop("expect", None)
             out.append(scenario_from_dict(apply_overrides(data, overrides)))
     return out
 
@@ -424,7 +455,14 @@ def cmd_campaign_stats(args: argparse.Namespace) -> int:
     progress = None if args.no_progress else tqdm_progress(opt.trials)
     try:
         camp = run_stats_campaign(
-            sc, opt, db, seed=seed, workers=args.workers, progress=progress, dask_address=args.dask
+            sc,
+            opt,
+            db,
+            seed=seed,
+            workers=args.workers,
+            progress=progress,
+            dask_address=args.dask,
+            keep_series=args.keep_series,
         )
     except (RuntimeError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
@@ -493,7 +531,13 @@ def cmd_campaign_series(args: argparse.Namespace) -> int:
     progress = None if args.no_progress else tqdm_progress(0)  # the total comes with the run
     try:
         camp = run_series_campaign(
-            sc, opt, db, workers=args.workers, progress=progress, dask_address=args.dask
+            sc,
+            opt,
+            db,
+            workers=args.workers,
+            progress=progress,
+            dask_address=args.dask,
+            keep_series=args.keep_series,
         )
     except (RuntimeError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
@@ -582,35 +626,90 @@ USER_SCENARIOS_DIR = SCENARIOS_DIR / "user"
 
 
 def cmd_serve(args: argparse.Namespace) -> int:
-    """Start the browser stand with a scenario loaded; runs until Ctrl-C."""
+    """Start the browser stand and the HTTP API beside it (or the API alone); runs until Ctrl-C."""
+    import signal
+    import sqlite3
+    import time
+
+    from app.auth import AccessPolicy, TokenError, load_operator_token
     from app.library import ScenarioLibrary
 
+    for flag, port in (("--port", args.port), ("--api-port", args.api_port)):
+        if not 0 <= port <= 65535:
+            return _bad_input([f"{flag}: {port} is not a port (allowed: 0 to 65535)"])
+    if not args.no_ui and args.port == args.api_port != 0:
+        return _bad_input(
+            [f"--api-port: {args.api_port} is the stand's --port too (allowed: another)"]
+        )
     try:
-        from ui.stand import PortBusyError, serve
+        access = AccessPolicy(args.host, load_operator_token())
+        from app.api import ApiPortBusyError, ApiServer, create_app
+    except TokenError as exc:
+        return _bad_input([str(exc)])
     except ImportError as exc:
         print(
-            f"error: the browser stand needs {exc.name}, which is not installed: pip install -e .",
+            f"error: the API needs {exc.name}, which is not installed: pip install -e .",
             file=sys.stderr,
         )
         return EXIT_INTERNAL
-    if not 0 <= args.port <= 65535:
-        return _bad_input([f"--port: {args.port} is not a port (allowed: 0 to 65535)"])
+    if not args.no_ui:
+        try:
+            from ui.stand import PortBusyError, check_port_free, serve
+        except ImportError as exc:
+            print(
+                f"error: the browser stand needs {exc.name}, which is not installed: pip install -e .",
+                file=sys.stderr,
+            )
+            return EXIT_INTERNAL
+        try:
+            sc = build_scenario(args.scenario, args.set or [])
+        except ScenarioError as exc:
+            return _bad_input(exc.problems)
+        try:
+            check_port_free(args.host, args.port)
+        except PortBusyError as exc:
+            print(f"error: {exc.strerror}", file=sys.stderr)
+            return EXIT_BAD_INPUT
+    db, user_dir = Path(args.db), Path(args.user_scenarios)
     try:
-        sc = build_scenario(args.scenario, args.set or [])
-    except ScenarioError as exc:
-        return _bad_input(exc.problems)
-    lib = ScenarioLibrary(SCENARIOS_DIR, Path(args.user_scenarios))
-    try:
-        serve(sc, args.host, args.port, lib)
-    except PortBusyError as exc:
+        api = ApiServer(create_app(db, access, user_dir=user_dir), args.host, args.api_port)
+    except ApiPortBusyError as exc:
         print(f"error: {exc.strerror}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    except OSError as exc:
+    except (OSError, sqlite3.Error) as exc:
+        print(
+            f"error: cannot serve the API on {args.host}:{args.api_port} with --db {db}: {exc}",
+            file=sys.stderr,
+        )
+        return EXIT_BAD_INPUT
+    api.start()
+
+    def _stop(signum: int, frame: Any) -> None:  # SIGTERM stops as Ctrl-C does
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, _stop)
+    print(
+        f"takeoff stand API: {api.url}  (OpenAPI: {api.url}docs; {access.describe()}; "
+        f"results {db}" + ("; Ctrl-C stops)" if args.no_ui else ")"),
+        flush=True,
+    )
+    try:
+        if args.no_ui:
+            while api.thread.is_alive():
+                time.sleep(0.5)
+        else:
+            lib = ScenarioLibrary(SCENARIOS_DIR, user_dir)
+            serve(sc, args.host, args.port, lib, db_path=db, access=access)
+    except KeyboardInterrupt:
+        pass
+    except OSError as exc:  # the stand's port taken meanwhile, or another socket error
         print(
             f"error: cannot serve on {args.host}:{args.port}: {exc.strerror or exc}",
             file=sys.stderr,
         )
         return EXIT_BAD_INPUT
+    finally:
+        api.stop()
     return EXIT_OK
 
 
@@ -641,6 +740,11 @@ def make_parser() -> argparse.ArgumentParser:
         metavar="DIR",
         help="folder the browser saves scenarios to (default scenarios/user)",
     )
+    sv.add_argument(
+        "--api-port", type=int, default=8081, help="HTTP API port (default 8081; 0: any free port)"
+    )
+    sv.add_argument("--no-ui", action="store_true", help="serve the HTTP API alone")
+    sv.add_argument("--db", default=str(DEFAULT_DB), help="results database (SQLite) of campaigns")
     sv.set_defaults(func=cmd_serve)
     ca = sub.add_parser("campaign", help="statistical campaigns, stored in a results database")
     csub = ca.add_subparsers(dest="campaign_cmd", required=True)
@@ -662,6 +766,11 @@ def make_parser() -> argparse.ArgumentParser:
     cs.add_argument("--workers", type=int, default=None, help="processes (default: every core)")
     cs.add_argument(
         "--dask", metavar="tcp://HOST:PORT", help="send the trials to a Dask cluster's scheduler"
+    )
+    cs.add_argument(
+        "--keep-series",
+        action="store_true",
+        help="keep each trial's time series as Parquet beside the database (DB.series/CAMPAIGN/)",
     )
     cs.add_argument("--zone-inner-sigma", type=float, default=1.0)
     cs.add_argument("--zone-outer-sigma", type=float, default=2.0)
@@ -687,6 +796,11 @@ def make_parser() -> argparse.ArgumentParser:
     se.add_argument("--workers", type=int, default=None)
     se.add_argument("--dask", metavar="tcp://HOST:PORT")
     se.add_argument("--plot", metavar="FILE.html", help="X_TVV against the obstacle distance")
+    se.add_argument(
+        "--keep-series",
+        action="store_true",
+        help="keep each trial's time series as Parquet beside the database (DB.series/CAMPAIGN/)",
+    )
     se.add_argument("--no-progress", action="store_true")
     se.add_argument("--json", action="store_true")
     se.set_defaults(func=cmd_campaign_series)
@@ -706,6 +820,16 @@ def make_parser() -> argparse.ArgumentParser:
     rp.set_defaults(func=cmd_report)
     s = sub.add_parser("schema", help="print the scenario JSON Schema")
     s.set_defaults(func=cmd_schema)
+    ck = sub.add_parser("check", help="run scenarios and hold each to its [expect] table")
+    ck.add_argument(
+        "paths",
+        nargs="*",
+        metavar="PATH",
+        help="scenario files or folders (recursive *.toml; default scenarios/ without user/)",
+    )
+    ck.add_argument("--junit", metavar="FILE", help="write the results as JUnit XML")
+    ck.add_argument("-j", "--jobs", type=int, default=None, help="processes (default: every core)")
+    ck.set_defaults(func=cmd_check)
     li = sub.add_parser("list", help="list aircraft and scenarios")
     li.set_defaults(func=cmd_list)
     b = sub.add_parser("bench", help="benchmark against the bare JSBSim loop")

@@ -92,13 +92,21 @@ class Accelerometer:
             else (MEMS_NOISE_MG if p.sensor == "mems" else 0.0)
         ) * 1e-3
         self.rng = np.random.default_rng([sc.sim.seed, 0xACCE1])
-        self.bias_g = float(self.rng.normal(0.0, bias_mg * 1e-3)) if self.active else 0.0
+        self.uniform = p.sensor_dist == "uniform"
+        self.bias_g = float(self.draws(1, bias_mg * 1e-3)[0]) if self.active else 0.0
+
+    def draws(self, n: int, sigma: float) -> np.ndarray:
+        """n zero-mean draws of standard deviation sigma, normal or uniform as the sensor says."""
+        if self.uniform:
+            half = math.sqrt(3.0) * sigma
+            return self.rng.uniform(-half, half, size=n)
+        return self.rng.normal(0.0, sigma, size=n)
 
     def measure(self, nx_true: float) -> float:
         """One measured sample of n_x from the true one, g."""
         if not self.active:
             return nx_true
-        return nx_true + self.bias_g + float(self.rng.normal(0.0, self.noise_g))
+        return nx_true + self.bias_g + float(self.draws(1, self.noise_g)[0])
 
 
 def measured_nx(sc: Scenario, nx_true: np.ndarray) -> np.ndarray:
@@ -107,7 +115,7 @@ def measured_nx(sc: Scenario, nx_true: np.ndarray) -> np.ndarray:
     acc = Accelerometer(sc)
     if not acc.active:
         return nx_true
-    return nx_true + acc.bias_g + acc.rng.normal(0.0, acc.noise_g, size=len(nx_true))
+    return nx_true + acc.bias_g + acc.draws(len(nx_true), acc.noise_g)
 
 
 BRAKE_RELEASE_SETTLE_S = 0.3

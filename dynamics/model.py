@@ -5,6 +5,7 @@ Only this module talks to JSBSim's property tree. Everything it returns is SI.
 
 from __future__ import annotations
 
+import copy
 import hashlib
 import math
 import os
@@ -77,7 +78,7 @@ def _derive_bundled(at: AircraftType) -> Path:
     src = JSBSIM_ROOT / "aircraft" / at.name / f"{at.name}.xml"
     text = src.read_bytes()
     key = hashlib.sha256(
-        text + repr(("derive-v2", at.payload_x_m, at.tail_x_m, at.tail_strike_pitch_deg)).encode()
+        text + repr(("derive-v3", at.payload_x_m, at.tail_x_m, at.tail_strike_pitch_deg)).encode()
     ).hexdigest()[:12]
     out_dir = _CACHE_ROOT / key
     out = out_dir / at.name / f"{at.name}.xml"
@@ -120,12 +121,41 @@ def _derive_bundled(at: AircraftType) -> Path:
         ET.SubElement(c, "dynamic_friction").text = "0.5"
         ET.SubElement(c, "spring_coeff", {"unit": "LBS/FT"}).text = "200000"
         ET.SubElement(c, "damping_coeff", {"unit": "LBS/FT/SEC"}).text = "20000"
+    add_thrust_scatter(root)
     out.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=out.parent, suffix=".tmp")
     with os.fdopen(fd, "wb") as fh:
         tree.write(fh, encoding="utf-8", xml_declaration=True)
     os.replace(tmp, out)
     return out_dir
+
+
+THRUST_DEVIATION = "stand/thrust-deviation"
+"""Property the stand sets to engines.thrust_factor - 1 (declared by the aircraft file)."""
+
+
+def add_thrust_scatter(root: ET.Element) -> None:
+    """Add, at each engine's thruster, a force of stand/thrust-deviation times its thrust."""
+    prop = root.find("propulsion")
+    if prop is None:
+        return
+    er = root.find("external_reactions")
+    if er is None:
+        er = ET.SubElement(root, "external_reactions")
+    for i, eng in enumerate(prop.findall("engine")):
+        loc = eng.find("thruster/location")
+        if loc is None:
+            continue
+        f = ET.SubElement(er, "force", {"name": f"engine{i}-thrust-scatter", "frame": "BODY"})
+        f.append(copy.deepcopy(loc))
+        d = ET.SubElement(f, "direction")
+        for axis, v in zip("xyz", ("1.0", "0.0", "0.0"), strict=True):
+            ET.SubElement(d, axis).text = v
+        prod = ET.SubElement(ET.SubElement(f, "function"), "product")
+        ET.SubElement(prod, "property").text = THRUST_DEVIATION
+        ET.SubElement(prod, "property").text = f"propulsion/engine[{i}]/thrust-lbs"
+    system = ET.SubElement(root, "system", {"name": "stand"})
+    ET.SubElement(system, "property", {"value": "0.0"}).text = THRUST_DEVIATION
 
 
 def aircraft_xml_path(at: AircraftType) -> Path:
@@ -262,6 +292,9 @@ class FlightModel:
         self._getters = tuple(node.get_double_value for node in self._in.values())
         self.cas_kts_getter = self._in["velocities/vc-kts"].get_double_value
         self._thrust = [p(f"propulsion/engine[{i}]/thrust-lbs") for i in range(ne)]
+        self._thrust_k_n = LBF_N
+        self._gust_n = p("atmosphere/gust-north-fps")
+        self._gust_e = p("atmosphere/gust-east-fps")
         self._n2 = [p(f"propulsion/engine[{i}]/n2") for i in range(ne)]
         self._thrust_get = tuple(node.get_double_value for node in self._thrust)
         self._n2_get = tuple(node.get_double_value for node in self._n2)
@@ -390,6 +423,16 @@ class FlightModel:
         self.set_existing("atmosphere/P-sl-psf", qnh_pa / PSF_PA)
         self.set_existing("atmosphere/wind-north-fps", wind_north_mps / FT_M)
         self.set_existing("atmosphere/wind-east-fps", wind_east_mps / FT_M)
+
+    def set_thrust_factor(self, factor: float) -> None:
+        """Delivered thrust of every engine over the model's rated thrust (1: as rated)."""
+        self.set_existing(THRUST_DEVIATION, factor - 1.0)
+        self._thrust_k_n = LBF_N * factor  # the state reports the thrust delivered, N
+
+    def set_gust(self, north_mps: float, east_mps: float) -> None:
+        """The gust added to the mean wind, m/s (north, east)."""
+        self._gust_n.set_double_value(north_mps / FT_M)
+        self._gust_e.set_double_value(east_mps / FT_M)
 
     def set_turbulence(self, level: str, wind_at_20ft_mps: float, seed: int) -> None:
         """MIL-F-8785C turbulence of a severity (none/light/moderate/severe), seeded."""
@@ -601,7 +644,7 @@ class FlightModel:
             wow_main=any(wg[i]() > 0.5 for i in self.i_main),
             wow_nose=any(wg[i]() > 0.5 for i in self.i_nose),
             wow_tail=any(wg[i]() > 0.5 for i in self.i_tail),
-            thrust_n=tuple([t() * LBF_N for t in self._thrust_get]),
+            thrust_n=tuple([t() * self._thrust_k_n for t in self._thrust_get]),
             n2_pct=tuple([t() for t in self._n2_get]),
             mass_kg=w_lbs * LB_KG,
             p_pa=p_psf * PSF_PA,

@@ -114,8 +114,19 @@ class Weather(_Strict):
     ] = 0.0
     turbulence: Literal["none", "light", "moderate", "severe"] = "none"
     turbulence_seed: Annotated[
-        int, Field(ge=0, le=2**31 - 1, description="seed of the turbulence generator")
+        int, Field(ge=0, le=2**31 - 1, description="seed of the turbulence and gust generators")
     ] = 1
+    gust_mps: Annotated[
+        float,
+        Field(
+            ge=0.0,
+            le=15.0,
+            description="standard deviation of the gusts along and across the mean wind, m/s",
+        ),
+    ] = 0.0
+    gust_dist: Literal["normal", "uniform"] = Field(
+        default="normal", description="distribution of the gust process's driving noise"
+    )
 
 
 class Obstacle(_Strict):
@@ -248,6 +259,23 @@ class PredictionSettings(_Strict):
         float | None,
         Field(ge=0.0, le=50.0, description="accelerometer white noise sigma per sample, mg"),
     ] = None
+    sensor_dist: Literal["normal", "uniform"] = Field(
+        default="normal",
+        description="distribution of the accelerometer's bias and noise draws (same sigma)",
+    )
+
+
+class Engines(_Strict):
+    """The engines as installed on this aircraft, against the model's rating."""
+
+    thrust_factor: Annotated[
+        float,
+        Field(
+            ge=0.8,
+            le=1.15,
+            description="delivered thrust over the model's rated thrust (engine scatter, wear)",
+        ),
+    ] = 1.0
 
 
 class EnergyControl(_Strict):
@@ -330,6 +358,122 @@ class RandomTable(_Strict):
     nx_noise_mg: RandomFactor | None = Field(
         default=None, description="accelerometer white noise sigma per sample"
     )
+    thrust_pct: RandomFactor | None = Field(
+        default=None, description="thrust scatter of the engines, % of the rated thrust"
+    )
+    gust_mps: RandomFactor | None = Field(
+        default=None, description="gust standard deviation; each trial its own gust history"
+    )
+
+    @model_validator(mode="after")
+    def _one_sensor_kind(self) -> RandomTable:
+        b, n = self.nx_bias_mg, self.nx_noise_mg
+        if b is not None and n is not None and b.kind != n.kind:
+            raise ValueError(
+                f"nx_bias_mg.kind ({b.kind}) and nx_noise_mg.kind ({n.kind}) differ: "
+                "the accelerometer has one distribution (allowed: the same kind for both)"
+            )
+        return self
+
+
+class Bound(_Strict):
+    """Accepted range of one summary figure, inclusive: min, max or both (SI, as the figure)."""
+
+    min: Annotated[float | None, Field(allow_inf_nan=False, description="lowest accepted")] = None
+    max: Annotated[float | None, Field(allow_inf_nan=False, description="highest accepted")] = None
+
+    @model_validator(mode="before")
+    @classmethod
+    def _known_keys(cls, data: Any) -> Any:
+        if isinstance(data, dict) and (unknown := sorted(set(data) - {"min", "max"})):
+            raise ValueError(
+                f"unknown key {', '.join(map(repr, unknown))} (allowed keys here: min, max)"
+            )
+        return data
+
+    @model_validator(mode="after")
+    def _ordered(self) -> Bound:
+        if self.min is None and self.max is None:
+            raise ValueError("a bound needs min, max or both (allowed keys here: min, max)")
+        if self.min is not None and self.max is not None and self.min > self.max:
+            raise ValueError(f"min {self.min:g} is above max {self.max:g} (allowed: min <= max)")
+        return self
+
+
+class Expect(_Strict):
+    """What `python -m app check` requires of the run's summary: its outcome, flags and bounds
+    on its figures (a bound on a figure that comes out null fails). Not part of the run."""
+
+    outcome: (
+        Literal[
+            "cleared",
+            "obstacle_strike",
+            "overrun",
+            "rejected_stopped",
+            "rejected_overrun",
+            "diverged",
+            "runway_excursion",
+            "timeout",
+        ]
+        | None
+    ) = None
+    over_mtow: bool | None = None
+    tail_strike: bool | None = None
+    possible_from_start: bool | None = None
+    truth_possible_from_start: bool | None = None
+    truth_possible: bool | None = None
+    tvv_scored: bool | None = None
+    mass_kg: Bound | None = None
+    cg_mac: Bound | None = None
+    flaps_deg: Bound | None = None
+    thrust_fraction: Bound | None = None
+    vsr_mps: Bound | None = None
+    v1_mps: Bound | None = None
+    vr_mps: Bound | None = None
+    v2_mps: Bound | None = None
+    v2_true_mps: Bound | None = None
+    vmcg_mps: Bound | None = None
+    x_v1_m: Bound | None = None
+    x_vr_m: Bound | None = None
+    x_liftoff_m: Bound | None = None
+    v_liftoff_mps: Bound | None = None
+    x_35ft_m: Bound | None = None
+    x_obstacle_m: Bound | None = None
+    obstacle_clearance_m: Bound | None = None
+    e_req_m: Bound | None = None
+    x_energy_m: Bound | None = None
+    min_speed_after_liftoff_mps: Bound | None = None
+    min_speed_after_35ft_mps: Bound | None = None
+    max_lateral_deviation_ground_m: Bound | None = None
+    headwind_mps: Bound | None = None
+    crosswind_mps: Bound | None = None
+    isa_dev_c: Bound | None = None
+    sim_time_s: Bound | None = None
+    steps: Bound | None = None
+    x_tvv_m: Bound | None = None
+    x_dp_true_m: Bound | None = None
+    tvv_error_m: Bound | None = None
+    lead_m: Bound | None = None
+    lead_true_m: Bound | None = None
+    runway_reserve_m: Bound | None = None
+    d_v1_error_at_tvv_m: Bound | None = None
+    d_vr_error_at_tvv_m: Bound | None = None
+    d_v1_error_rms_m: Bound | None = None
+    d_vr_error_rms_m: Bound | None = None
+    x_dp_error_rms_m: Bound | None = None
+    first_nogo_x_m: Bound | None = None
+    first_nogo_t_s: Bound | None = None
+    stop_margin_at_v1_m: Bound | None = None
+
+    @model_validator(mode="before")
+    @classmethod
+    def _known_keys(cls, data: Any) -> Any:
+        if isinstance(data, dict) and (unknown := sorted(set(data) - set(cls.model_fields))):
+            raise ValueError(
+                f"unknown key {', '.join(map(repr, unknown))} "
+                f"(allowed keys here: {', '.join(cls.model_fields)})"
+            )
+        return data
 
 
 class Scenario(_Strict):
@@ -345,12 +489,16 @@ class Scenario(_Strict):
     weather: Weather = Field(default_factory=Weather)
     obstacle: Obstacle = Field(default_factory=Obstacle)
     procedure: Procedure = Field(default_factory=Procedure)
+    engines: Engines = Field(default_factory=Engines)
     failure: Failure = Field(default_factory=Failure)
     reject: Reject = Field(default_factory=Reject)
     prediction: PredictionSettings = Field(default_factory=PredictionSettings)
     energy_control: EnergyControl = Field(default_factory=EnergyControl)
     sim: Sim = Field(default_factory=Sim)
     random: RandomTable = Field(default_factory=RandomTable)
+    expect: Expect | None = Field(
+        default=None, description="what `python -m app check` requires of the run (not part of it)"
+    )
 
     @field_validator("aircraft", mode="before")
     @classmethod
@@ -375,8 +523,9 @@ class Scenario(_Strict):
         return self
 
     def content_hash(self) -> str:
-        """SHA-256 of the canonical JSON of the scenario (16 hex digits)."""
-        blob = json.dumps(self.model_dump(mode="json"), sort_keys=True, separators=(",", ":"))
+        """SHA-256 of the canonical JSON of the scenario, its [expect] left out (16 hex digits)."""
+        data = self.model_dump(mode="json", exclude={"expect"})
+        blob = json.dumps(data, sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 
@@ -560,5 +709,4 @@ def load_scenario_dict(path: Path) -> dict[str, Any]:
 def load_scenario(path: Path, overrides: list[str] | None = None) -> Scenario:
     """Load, override and validate a scenario file."""
     data = load_scenario_dict(path)
-    data.pop("expect", None)  # checked by `app check`, not part of the run
     return scenario_from_dict(apply_overrides(data, overrides or []))

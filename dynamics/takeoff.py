@@ -18,6 +18,7 @@ from dynamics.catalog import aircraft_type
 from dynamics.datacard import DataCard, data_card
 from dynamics.energy_control import ClimbProfile, EnergyController, EnergyGains
 from dynamics.environment import Environment
+from dynamics.gusts import GustProcess
 from dynamics.model import FlightModel, State
 from dynamics.performance import lever_for_thrust_fraction, reduced_thrust_fraction, static_thrust_n
 from dynamics.pilot import MANUAL_RELEASE_LEVER, Phase, Pilot, PilotSettings, climb_speed_mps
@@ -130,6 +131,13 @@ class TakeoffSim:
             sc.weather.turbulence, sc.weather.wind_speed_mps, sc.weather.turbulence_seed
         )
         self.model.set_surface(e.rolling_mu, e.braking_mu)
+        self.model.set_thrust_factor(sc.engines.thrust_factor)
+        w = sc.weather
+        self.gust = (
+            GustProcess(w.gust_mps, w.wind_from_deg, w.turbulence_seed, w.gust_dist)
+            if w.gust_mps > 0.0
+            else None
+        )
         self.speeds = self._speeds()
         self.card: DataCard | None = None
         p = sc.procedure
@@ -629,6 +637,10 @@ class TakeoffSim:
             if p.manual or self._orders:
                 self._trainee_step(st)
             cmd = p.update(st)
+            if self.gust is not None:
+                self.model.set_gust(
+                    *self.gust.step(self.dt_s * every, st.tas_mps, max(0.0, st.h_low_m))
+                )
             if "rotate" not in self._seen and p.phase in (Phase.ROTATE, Phase.AIRBORNE):
                 self._event("rotate", st)
             m.command(

@@ -292,7 +292,133 @@ def test_friction_and_sensitivity_trends() -> None:
     s = sensitivity(sc)
     assert s["per_tonne"]["x_tvv_m"] > 0.0
     assert s["per_kt_headwind"]["x_tvv_m"] < 0.0
-    assert s["per_pct_thrust"] is None
+    assert s["per_pct_thrust"]["x_tvv_m"] < 0.0  # more thrust: possible earlier
+
+
+def test_thrust_scatter_is_delivered_and_shortens_the_roll() -> None:
+    """engines.thrust_factor scales the thrust JSBSim applies (the state reports it delivered),
+    and more thrust reaches VR sooner; the bundled aircraft gets the same hook."""
+    from dynamics.takeoff import TakeoffSim
+
+    def roll(k: float, aircraft: str = "tu204", mass_kg: float = 90000.0) -> tuple[float, float]:
+        sim = TakeoffSim(
+            derive(
+                Scenario(),
+                {"aircraft": aircraft, "mass.gross_kg": mass_kg, "engines.thrust_factor": k},
+            )
+        )
+        while sim.advance(30) and sim.state is not None and sim.state.cas_mps < 30.0:
+            pass
+        st = sim.state
+        assert st is not None
+        fx_n = sim.model.fdm["forces/fbx-external-lbs"] * 4.4482216152605
+        return sum(st.thrust_n), fx_n
+
+    t1, ext1 = roll(1.0)
+    t2, ext2 = roll(1.05)
+    assert abs(ext1) < 1.0  # no scatter force at factor 1 (the engines run: no dead-engine force)
+    assert ext2 == pytest.approx(0.05 / 1.05 * t2, rel=0.02)  # the added force is 5 % of rated
+    b1, bext1 = roll(1.0, "737", 70000.0)
+    b2, bext2 = roll(1.08, "737", 70000.0)
+    assert abs(bext1) < 1.0 and bext2 == pytest.approx(0.08 / 1.08 * b2, rel=0.02)
+    assert t2 / t1 == pytest.approx(1.05, rel=0.01) and b2 / b1 == pytest.approx(1.08, rel=0.01)
+    from app.runner import run_scenario
+
+    sc = derive(Scenario(), {"mass.gross_kg": 100000.0})
+    lo = run_scenario(derive(sc, {"engines.thrust_factor": 0.95})).summary
+    hi = run_scenario(derive(sc, {"engines.thrust_factor": 1.05})).summary
+    assert hi["x_vr_m"] < lo["x_vr_m"] and hi["x_tvv_m"] < lo["x_tvv_m"]
+
+
+def test_gusts_are_seeded_have_their_sigma_and_change_the_run() -> None:
+    """The gust process: stationary sigma as set (normal and uniform), correlation over its
+    scale length, the same history for the same seed; in a run the gusts move VR's point."""
+    from app.runner import run_scenario
+    from dynamics.gusts import GustProcess, scale_length_m
+
+    assert scale_length_m(0.0) == pytest.approx(20 / 0.1935**1.2 * 0.3048, rel=1e-3)
+    for kind in ("normal", "uniform"):
+        g = GustProcess(2.0, 0.0, seed=3, kind=kind)  # type: ignore[arg-type]
+        xs = np.array([g.step(0.1, 50.0, 0.0) for _ in range(40000)])
+        assert np.std(xs[:, 0]) == pytest.approx(2.0, rel=0.05)  # wind from north: along = north
+        lag = round(scale_length_m(0.0) / 5.0)  # one scale length at 50 m/s and 0.1 s steps
+        r = np.corrcoef(xs[:-lag, 0], xs[lag:, 0])[0, 1]
+        assert r == pytest.approx(math.exp(-1.0), abs=0.05)
+    a = GustProcess(1.0, 90.0, seed=8)
+    b = GustProcess(1.0, 90.0, seed=8)
+    assert [a.step(0.05, 30.0, 1.0) for _ in range(5)] == [
+        b.step(0.05, 30.0, 1.0) for _ in range(5)
+    ]
+    sc = derive(Scenario(), {"weather.gust_mps": 1.5})
+    s1 = run_scenario(sc).summary
+    s2 = run_scenario(sc).summary
+    s3 = run_scenario(derive(sc, {"weather.turbulence_seed": 99})).summary
+    assert s1["x_vr_m"] == s2["x_vr_m"]
+    assert s1["x_vr_m"] != s3["x_vr_m"]
+
+
+def test_random_thrust_gusts_and_sensor_kind() -> None:
+    """thrust_pct and gust_mps drawn after the earlier factors (their draws unchanged); the
+    accelerometer's kind reaches the sensor; two different sensor kinds are refused."""
+    from app.runner import measured_nx
+    from dynamics.scenario import ScenarioError, scenario_from_dict
+
+    base = {"mass": {"gross_kg": 105000.0}, "random": {"temperature_c": {"sigma": 3.0}}}
+    more = {
+        **base,
+        "random": {
+            "temperature_c": {"sigma": 3.0},
+            "thrust_pct": {"sigma": 2.0},
+            "gust_mps": {"sigma": 1.0, "kind": "uniform"},
+            "nx_noise_mg": {"sigma": 4.0, "kind": "uniform"},
+        },
+    }
+    opt = StatsOptions(trials=10)
+    d0 = [draw_trial(scenario_from_dict(base), opt, 2, i) for i in range(2000)]
+    d1 = [draw_trial(scenario_from_dict(more), opt, 2, i) for i in range(2000)]
+    assert [x["weather.isa_dev_c"] for x in d0] == [x["weather.isa_dev_c"] for x in d1]
+    k = np.array([x["engines.thrust_factor"] for x in d1])
+    assert np.std(k) == pytest.approx(0.02, rel=0.07) and np.mean(k) == pytest.approx(
+        1.0, abs=0.002
+    )
+    assert all(x["weather.gust_mps"] == 1.0 and x["weather.gust_dist"] == "uniform" for x in d1)
+    assert len({x["weather.turbulence_seed"] for x in d1}) == len(d1)
+    assert all(x["prediction.sensor_dist"] == "uniform" for x in d1)
+    sc = derive(Scenario(), {k: v for k, v in d1[0].items() if k.startswith("prediction")})
+    noise = measured_nx(sc, np.zeros(20000)) - measured_nx(sc, np.zeros(20000))[0]
+    assert np.max(np.abs(noise)) <= 2 * math.sqrt(3.0) * 4e-3 + 1e-12  # bounded: uniform
+    assert np.std(noise) == pytest.approx(4e-3, rel=0.05)
+    with pytest.raises(ScenarioError, match="one distribution"):
+        scenario_from_dict(
+            {
+                "random": {
+                    "nx_bias_mg": {"sigma": 1.0},
+                    "nx_noise_mg": {"sigma": 1.0, "kind": "uniform"},
+                }
+            }
+        )
+
+
+def test_kept_time_series_sit_beside_the_database(tmp_path: Path) -> None:
+    """--keep-series: one Parquet file per trial beside the DB, equal to the trial run alone."""
+    from app.campaign import read_trial_series, series_file
+    from app.runner import run_scenario
+
+    db = ResultsDB(tmp_path / "r.sqlite")
+    nom = derive(Scenario(), {"sim.fly_past_obstacle_m": 0.0})
+    camp = run_stats_campaign(nom, StatsOptions(trials=2), db, seed=4, workers=1, keep_series=True)
+    rows = db.trials(camp.id)
+    assert [r["outputs"]["series_file"] for r in rows] == [
+        str(series_file(db.path, camp.id, i).relative_to(tmp_path)) for i in range(2)
+    ]
+    ser = read_trial_series(db.path, camp.id, 1)
+    assert ser is not None
+    from app.campaign import trial_scenario
+
+    again = run_scenario(derive(trial_scenario(nom, StatsOptions(trials=2)), rows[1]["inputs"]))
+    for col in ("t_s", "x_m", "cas_mps"):
+        np.testing.assert_array_equal(ser[col], again.series[col])
+    assert read_trial_series(db.path, camp.id, 5) is None
 
 
 def test_series_grid_table_and_claims(tmp_path: Path) -> None:

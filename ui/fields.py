@@ -249,6 +249,7 @@ def panel_fields(aircraft: list[str], coefficient_names: list[str]) -> list[Fiel
         FieldSpec("aircraft", "Aircraft", "dropdown", options=tuple(aircraft)),
         FieldSpec("mass.gross_kg", "Mass, kg", step=100.0),
         FieldSpec("mass.cg_mac", "CG, fraction of MAC", step=0.01),
+        FieldSpec("engines.thrust_factor", "Thrust, delivered / rated", step=0.01),
         FieldSpec(
             "weather.temperature_mode",
             "Temperature given as",
@@ -278,6 +279,7 @@ def panel_fields(aircraft: list[str], coefficient_names: list[str]) -> list[Fiel
             group="Climate",
             options=("none", "light", "moderate", "severe"),
         ),
+        FieldSpec("weather.gust_mps", "Gusts (sigma), m/s", group="Climate", step=0.5),
         FieldSpec("airfield.elevation_m", "Elevation, m", group="Airfield", step=10.0),
         FieldSpec("airfield.runway_length_m", "Runway (TORA), m", group="Airfield", step=50.0),
         FieldSpec(

@@ -246,7 +246,35 @@
         </product>
       </function>
     </force>
+    <!-- Thrust scatter: the engines as installed deliver (1 + stand/thrust-deviation) times
+         the model's thrust (the scenario's engines.thrust_factor), applied at each engine
+         along its thrust axis so the pitching and yawing moments follow the thrust. -->
+    <force name="engine0-thrust-scatter" frame="BODY">
+      <location unit="IN"> <x> 681.1 </x> <y> -220.5 </y> <z> -68.9 </z> </location>
+      <direction> <x> 1.0 </x> <y> 0.0 </y> <z> 0.0 </z> </direction>
+      <function>
+        <product>
+          <property>stand/thrust-deviation</property>
+          <property>propulsion/engine[0]/thrust-lbs</property>
+        </product>
+      </function>
+    </force>
+    <force name="engine1-thrust-scatter" frame="BODY">
+      <location unit="IN"> <x> 681.1 </x> <y> 220.5 </y> <z> -68.9 </z> </location>
+      <direction> <x> 1.0 </x> <y> 0.0 </y> <z> 0.0 </z> </direction>
+      <function>
+        <product>
+          <property>stand/thrust-deviation</property>
+          <property>propulsion/engine[1]/thrust-lbs</property>
+        </product>
+      </function>
+    </force>
   </external_reactions>
+
+  <system name="stand">
+    <!-- Set by the stand before a run: engines.thrust_factor - 1 -->
+    <property value="0.0">stand/thrust-deviation</property>
+  </system>
 
   <flight_control name="tu204 FCS">
 
