@@ -15,12 +15,14 @@ import threading
 import time
 from bisect import bisect_left
 from dataclasses import dataclass, replace
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 import viser
 import viser.uplot as uplot
 
+from app.auth import AccessPolicy, load_operator_token
 from app.library import ScenarioLibrary
 from app.session import Frame, LiveRun, StandSession
 from dynamics.catalog import known_aircraft
@@ -29,12 +31,15 @@ from predictors.correction import full_coefficients
 from ui.fields import Draft, FieldSpec, panel_fields, set_dotted
 from ui.readout import pilot_html, readout_html, static_html
 from ui.scene import Geometry, IndicatorScene, z_of
+from ui.stats_panel import StatsController, StatsView
 from ui.units import SYSTEM_LABELS, System, length_unit, length_value, speed_unit, speed_value
 
 PUBLISH_HZ = 30.0
 """How often the browsers are updated, per second (viser delivers up to ~56/s)."""
 ACCELERATIONS = ("1", "2", "4", "8", "16", "32", "64", "128", "max")
 REPLAY_MAX_ACCELERATION = 32.0
+TOKEN_RETRY_S = 1.0
+"""A browser that gave a wrong operator token waits this long before another try, s."""
 SCENE_EVERY = 2
 """The 3D view is redrawn every this many publish ticks (15 Hz); the panel every tick."""
 SCENE_EVERY_FULL_SPEED = 8
@@ -126,8 +131,13 @@ class StandServer:
         port: int = 8080,
         library: ScenarioLibrary | None = None,
         publish_hz: float = PUBLISH_HZ,
+        db_path: Path | None = None,
+        access: AccessPolicy | None = None,
     ) -> None:
         check_port_free(host, port)
+        # beyond loopback only the operator token grants control (app/auth.py)
+        self.access = access if access is not None else AccessPolicy(host, load_operator_token())
+        self._token_refused: dict[int, float] = {}  # browser -> time of its last wrong token
         self.server = viser.ViserServer(host=host, port=port, verbose=False)
         if port != 0 and self.server.get_port() != port:  # viser moved on: refuse, do not move
             self.server.stop()
@@ -160,6 +170,11 @@ class StandServer:
         aircraft = known_aircraft()
         names = list(full_coefficients("energy", {}))
         self.fields: list[FieldSpec] = panel_fields(aircraft, names)
+        if db_path is None:
+            from app.cli import DEFAULT_DB
+
+            db_path = DEFAULT_DB
+        self.stats = StatsController(self, db_path)  # the Statistics tab's campaigns
         self.server.on_client_connect(self._connect)
         self.server.on_client_disconnect(self._disconnect)
         self._stop = threading.Event()
@@ -176,14 +191,15 @@ class StandServer:
         """Stop publishing, the simulation and the web server."""
         self._stop.set()
         self._pub.join(timeout=5.0)
+        self.stats.close()
         self.session.close()
         self.server.stop()
 
     # --- browsers --------------------------------------------------------------------------------
     def _connect(self, client: viser.ClientHandle) -> None:
         with self.lock:
-            if self.operator is None or self.operator not in self.views:
-                self.operator = client.client_id  # the first browser in operates
+            if self.access.open and (self.operator is None or self.operator not in self.views):
+                self.operator = client.client_id  # on loopback the first browser in operates
             view = ClientView(self, client)
             self.views[client.client_id] = view
         self.refresh_control()
@@ -195,8 +211,20 @@ class StandServer:
                 self.operator = None  # gone: another browser may take control
         self.refresh_control()
 
-    def take_control(self, client_id: int) -> str:
-        """Give the operator's role to a browser if nobody holds it; a message on refusal."""
+    def take_control(self, client_id: int, token: str | None = None) -> str:
+        """Give the operator's role to a browser if nobody holds it and the access policy
+        allows it (beyond loopback: the operator token); a message on refusal."""
+        if self.access.read_only:
+            return f"read-only: {self.access.describe()}"
+        if not self.access.open:
+            now = time.monotonic()
+            if now - self._token_refused.get(client_id, -math.inf) < TOKEN_RETRY_S:
+                return f"wait {TOKEN_RETRY_S:g} s after a wrong token before trying again"
+            if not token:
+                return "enter the operator token to take control"
+            if not self.access.allows(token):
+                self._token_refused[client_id] = now
+                return "wrong operator token: control not granted"
         with self.lock:
             if self.operator is not None and self.operator in self.views:
                 if self.operator == client_id:
@@ -443,6 +471,16 @@ class ClientView:
         self.release_btn = g.add_button("Release control", visible=False)
         self.take_btn.on_click(self._on_take)
         self.release_btn.on_click(self._on_release)
+        # beyond loopback "Take control" asks for the operator token: this browser's own
+        # field, masked in the page, emptied as soon as it is read
+        self.token_box = g.add_text("Operator token", "", visible=False)
+        self.token_btn = g.add_button("Submit token", icon=viser.Icon.KEY, visible=False)
+        self.token_btn.on_click(self._on_token)
+        uid = self.token_box._impl.uuid  # its label's `for` in viser's page: mask the row's input
+        self.token_mask = g.add_html(
+            f'<style>*:has(> * > * > label[for="{uid}"]) input '
+            "{-webkit-text-security: disc; text-security: disc}</style>"
+        )
         self.units = g.add_dropdown(
             "Units", [SYSTEM_LABELS[k] for k in ("si", "pilot")], initial_value=SYSTEM_LABELS["si"]
         )
@@ -454,6 +492,7 @@ class ClientView:
         sc_tab = tabs.add_tab("Scenario", viser.Icon.ADJUSTMENTS)
         pilot_tab = tabs.add_tab("Pilot", viser.Icon.PLANE)
         files_tab = tabs.add_tab("Files", viser.Icon.FILE)
+        stats_tab = tabs.add_tab("Statistics", viser.Icon.CHART_HISTOGRAM)
         with run_tab:
             self.start_btn = g.add_button(
                 "Start takeoff", icon=viser.Icon.PLAYER_PLAY, color="green"
@@ -519,6 +558,9 @@ class ClientView:
             self.save_btn = g.add_button("Save to my scenarios", icon=viser.Icon.DEVICE_FLOPPY)
             self.save_btn.on_click(lambda e: self._guard(e, self._on_save))
             self.file_md = g.add_markdown("")
+        with stats_tab:
+            self.stats = StatsView(self.app.stats, self)
+        self._editable += self.stats.operator_controls
         self._editable += [
             self.start_btn,
             self.accel,
@@ -614,12 +656,18 @@ class ClientView:
         for h in self._operator_only:
             h.visible = on
         op = self.app.operator
+        access = self.app.access
         self.take_btn.visible = not on
+        self.take_btn.disabled = access.read_only
         self.release_btn.visible = on
         if on:
             self.control_md.content = "**You are the operator.**"
+            self._hide_token()
+        elif access.read_only:
+            self.control_md.content = f"**Read-only:** {access.describe()}."
         elif op is None:
-            self.control_md.content = "**Read-only.** Nobody operates: take control to operate."
+            how = "take control" if access.open else "take control with the operator token"
+            self.control_md.content = f"**Read-only.** Nobody operates: {how} to operate."
         else:
             self.control_md.content = "**Read-only:** another browser is the operator."
 
@@ -756,18 +804,45 @@ class ClientView:
         if e.client is None:
             return
         if not self.app.is_operator(e.client_id):
-            self.client.add_notification(
-                "Read-only",
-                "Another browser is the operator; take control first.",
-                auto_close_seconds=4.0,
-            )
+            if self.app.access.read_only:
+                why = f"{self.app.access.describe()}."
+            elif self.app.operator is None:
+                why = "Nobody operates; take control first."
+            else:
+                why = "Another browser is the operator; take control first."
+            self.client.add_notification("Read-only", why, auto_close_seconds=4.0)
             return
         fn(e)
 
     def _on_take(self, e: Any) -> None:
+        access = self.app.access
+        if not access.open and not access.read_only:  # the token first, in this page only
+            self.token_box.visible = True
+            self.token_btn.visible = True
+            self.control_md.content = "Enter the operator token, then **Submit token**."
+            return
         msg = self.app.take_control(self.client.client_id)
         if msg:
             self.client.add_notification("Control", msg, auto_close_seconds=5.0)
+            if access.read_only:
+                self.control_md.content = f"**Read-only:** {access.describe()}."
+
+    def _on_token(self, e: Any) -> None:
+        token = str(self.token_box.value or "")
+        set_value(self.token_box, "")  # never kept in the field once read
+        msg = self.app.take_control(self.client.client_id, token)
+        del token
+        if msg:
+            self.control_md.content = f"&#x26A0; {msg}"
+            self.client.add_notification("Control", msg, auto_close_seconds=5.0)
+        else:
+            self._hide_token()
+
+    def _hide_token(self) -> None:
+        if self.token_box.value:
+            set_value(self.token_box, "")
+        self.token_box.visible = False
+        self.token_btn.visible = False
 
     def _on_release(self, e: Any) -> None:
         self.app.release_control(self.client.client_id)
@@ -984,12 +1059,15 @@ def serve(
     port: int,
     library: ScenarioLibrary | None,
     path_note: str = "",
+    db_path: Path | None = None,
+    access: AccessPolicy | None = None,
 ) -> None:
     """Run the stand until interrupted (Ctrl-C)."""
-    app = StandServer(scenario, host, port, library)
+    app = StandServer(scenario, host, port, library, db_path=db_path, access=access)
     print(
         f"takeoff stand: {app.url}  (scenario {scenario.name}{path_note}; Ctrl-C stops)", flush=True
     )
+    print(f"takeoff stand: {app.access.describe()}; results in {app.stats.db_path}", flush=True)
     try:
         while True:
             time.sleep(1.0)
