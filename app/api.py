@@ -42,7 +42,7 @@ from fastapi import Depends, FastAPI, HTTPException, Query, Request
 from fastapi import Path as PathParam
 from fastapi.exceptions import RequestValidationError
 from fastapi.openapi.utils import get_openapi
-from fastapi.responses import JSONResponse
+from fastapi.responses import JSONResponse, RedirectResponse
 from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 from starlette.requests import ClientDisconnect
@@ -517,7 +517,11 @@ class RunManager:
 
     def submit(self, sc: Scenario) -> RunRecord:
         """Queue a run; QueueFullError when the queue is at its limit."""
-        rec = RunRecord(secrets.token_hex(8), sc.name, sc.content_hash(), sc.model_dump_json())
+        from app.runner import effective_scenario
+
+        # the hash of the scenario as flown (defaults filled in), the one its summary carries
+        flown_hash = effective_scenario(sc).content_hash()
+        rec = RunRecord(secrets.token_hex(8), sc.name, flown_hash, sc.model_dump_json())
         with self._lock:
             if self._closed:
                 raise QueueFullError("the server is stopping")
@@ -1189,6 +1193,11 @@ def create_app(
                 "expect": expect,
             }
         )
+
+    @app.get("/", include_in_schema=False)
+    def root_redirect() -> RedirectResponse:
+        """The printed URL leads to the browsable API document."""
+        return RedirectResponse("/docs")
 
     @app.get("/health", summary="Liveness and load")
     def health() -> dict[str, Any]:

@@ -690,7 +690,12 @@ def series_claims(rows: list[dict[str, Any]]) -> dict[str, Any]:
 
 
 def write_series_plot(rows: list[dict[str, Any]], path: str) -> None:
-    """X_TVV, X_V1 and X_VR against the obstacle distance, per mass and obstacle height (HTML)."""
+    """X_TVV against the obstacle distance, per mass and obstacle height (an HTML file)."""
+    series_figure(rows).write_html(path, include_plotlyjs=True)
+
+
+def series_figure(rows: list[dict[str, Any]]) -> Any:
+    """X_TVV against the obstacle distance, per mass and obstacle height (a plotly figure)."""
     import plotly.graph_objects as go
     from plotly.subplots import make_subplots
 
@@ -731,4 +736,20 @@ def write_series_plot(rows: list[dict[str, Any]], path: str) -> None:
     fig.update_layout(
         height=520, title_text="Series of takeoffs: where the takeoff becomes possible"
     )
-    fig.write_html(path, include_plotlyjs=True)
+    return fig
+
+
+def claim_lines(claims: dict[str, Any]) -> list[str]:
+    """The series' claims for people: held on how many points, and where not (m, t)."""
+    out = []
+    for k, v in claims.items():
+        verdict = "holds" if v["holds"] else "does not hold everywhere"
+        out.append(f"claim {k}: {verdict} (held on {v['held']} of {v['points']} points)")
+        for e in v["exceptions"]:
+            tvv = "-" if e["x_tvv_m"] is None else f"{e['x_tvv_m']:.0f} m"
+            vr = "-" if e["x_vr_m"] is None else f"{e['x_vr_m']:.0f} m"
+            out.append(
+                f"  not at {e['mass_kg'] / 1000:.1f} t, obstacle {e['obstacle_height_m']:.0f} m "
+                f"at {e['obstacle_distance_m']:.0f} m past the end: X_TVV {tvv}, X_VR {vr}"
+            )
+    return out

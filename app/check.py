@@ -301,6 +301,9 @@ def write_junit(results: list[CaseResult], path: Path, total_time_s: float) -> N
     try:
         with os.fdopen(fd, "wb") as f:
             junit_tree(results, total_time_s).write(f, encoding="utf-8", xml_declaration=True)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # a report for CI to pick up, not a private temporary
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 import traceback
 from pathlib import Path
@@ -125,7 +126,7 @@ def format_summary(s: dict[str, Any]) -> str:
         + (" (possible from the start)" if s.get("possible_from_start") else "")
         + f"  true decision point {d('x_dp_true_m')}  error {d('tvv_error_m')}"
         + f"  lead {d('lead_m')} (true {d('lead_true_m')})  reserve at X_TVV {d('runway_reserve_m')}",
-        f"advisory at V1: {s.get('advisory_at_v1')}  stop margin at V1 {d('stop_margin_at_v1_m')}"
+        f"advisory at V1: {s.get('advisory_at_v1') or '-'}  stop margin at V1 {d('stop_margin_at_v1_m')}"
         + (
             f"  first NO-GO at {d('first_nogo_x_m')}" if s.get("first_nogo_x_m") is not None else ""
         ),
@@ -159,6 +160,14 @@ def cmd_check(args: argparse.Namespace) -> int:
         return _bad_input([str(exc)])
     if args.junit and Path(args.junit).is_dir():
         return _bad_input([f"--junit: {args.junit!r} is a folder (allowed: a file name)"])
+    if args.junit:  # found out before the runs, not after them
+        parent = Path(args.junit).parent
+        try:
+            parent.mkdir(parents=True, exist_ok=True)  # CI's artifacts folder, made on demand
+        except OSError as exc:
+            return _bad_input([f"--junit: cannot make its folder {str(parent)!r} ({exc.strerror})"])
+        if not os.access(parent, os.W_OK):
+            return _bad_input([f"--junit: folder {str(parent)!r} is not writable"])
     t0 = time.perf_counter()
     results = run_checks(files, jobs, report=lambda r: print(r.line(), flush=True))
     total_s = time.perf_counter() - t0
@@ -439,6 +448,12 @@ def cmd_campaign_stats(args: argparse.Namespace) -> int:
         problems.append(f"--workers: {args.workers} (allowed: 1 or more)")
     if args.seed is not None and not 0 <= args.seed < 2**31 - 1:
         problems.append(f"--seed: {args.seed} (allowed: 0 to {2**31 - 2})")
+    zi, zo = args.zone_inner_sigma, args.zone_outer_sigma
+    if not (0.0 < zi < zo) or not math.isfinite(zo):
+        problems.append(
+            f"--zone-inner-sigma {zi}, --zone-outer-sigma {zo}: "
+            "(allowed: 0 < inner < outer, in standard deviations)"
+        )
     if problems:
         return _bad_input(problems)
     try:
@@ -474,22 +489,61 @@ def cmd_campaign_stats(args: argparse.Namespace) -> int:
 
         out["sensitivity"] = sensitivity(sc, opt)
     if args.json:
-        print(json.dumps(out))
+        print(json.dumps(json_safe(out), allow_nan=False))
     else:
         print(f"campaign {camp.id} ({camp.scenario_name}, seed {camp.seed}) in {args.db}")
         print(f"  trials stored {out['stored']}, scored {out['scored']}, failed {out['failed']}")
         print(f"  outcomes {out['outcomes']}")
+        print("  X_TVV error (predicted minus true decision point), bootstrap 95 % intervals:")
+        units = {"mean": " m", "std": " m", "skewness": "", "kurtosis": ""}
+        names = {"kurtosis": "excess kurtosis"}
         for k in ("mean", "std", "skewness", "kurtosis"):
             v = out[k]
-            print(f"  {k:9s} {v['value']:9.3f}  (95 % CI {v['ci_low']:.3f} to {v['ci_high']:.3f})")
+            print(
+                f"    {names.get(k, k):15s} {v['value']:9.3f}{units[k]:2s} "
+                f"(95 % CI {v['ci_low']:.3f} to {v['ci_high']:.3f})"
+            )
+        if out["scored"] < 4:
+            print("    (fewer than 4 scored trials: the moments and intervals are not defined)")
+        se = out["kurtosis_se_normal"]
+        if se is not None and math.isfinite(se):
+            differs = "differs" if out["kurtosis_differs_from_normal"] else "does not differ"
+            print(
+                f"  this campaign's excess kurtosis {differs} from a normal sample's "
+                f"(its standard error {se:.3f} at {out['scored']} trials)"
+            )
         z = out["zones"]
         if z:
             print(f"  zones (sigma {z['sigma_bounds']}): counts {z['counts']}")
         print(f"  paper: {out['paper']['note']}")
+        labels = {
+            "per_tonne": "per tonne of mass",
+            "per_degc": "per degC",
+            "per_kt_headwind": "per kt of headwind",
+            "per_pct_thrust": "per 1 % thrust",
+        }
         for k, v in out.get("sensitivity", {}).items():
             if isinstance(v, dict):
-                print(f"  d/d {k:16s} X_TVV {v['x_tvv_m']} m, error {v['tvv_error_m']} m")
+                print(
+                    f"  sensitivity {labels.get(k, k):19s} X_TVV {_signed(v['x_tvv_m'])} m, "
+                    f"its error {_signed(v['tvv_error_m'])} m"
+                )
     return EXIT_OK
+
+
+def _signed(v: float | None) -> str:
+    return "-" if v is None else f"{v:+.1f}"
+
+
+def json_safe(v: Any) -> Any:
+    """The value with every NaN or infinity replaced by None, so that it is strict JSON."""
+    if isinstance(v, float):
+        return v if math.isfinite(v) else None
+    if isinstance(v, dict):
+        return {k: json_safe(x) for k, x in v.items()}
+    if isinstance(v, list | tuple):
+        return [json_safe(x) for x in v]
+    return v
 
 
 def _floats(text: str, name: str) -> tuple[float, ...]:
@@ -505,6 +559,7 @@ def cmd_campaign_series(args: argparse.Namespace) -> int:
     """The paper's series of takeoffs over masses, obstacles and an early engine failure."""
     from app.campaign import (
         SeriesOptions,
+        claim_lines,
         run_series_campaign,
         series_claims,
         series_table,
@@ -553,19 +608,17 @@ def cmd_campaign_series(args: argparse.Namespace) -> int:
     else:
         print(f"series {camp.id} ({camp.scenario_name}) in {args.db}: {len(rows)} points")
         print(
-            f"{'mass t':>7} {'h m':>5} {'dist m':>7} {'fail':>5} {'X_TVV':>8} {'X_V1':>7} {'lead':>7} {'reserve':>8}  outcome"
+            f"{'mass t':>7} {'h m':>5} {'dist m':>7} {'fail':>5} {'X_TVV m':>8} {'X_V1 m':>7} {'lead m':>7} {'reserve m':>9}  outcome"
         )
         f = lambda v: "-" if v is None else f"{v:.0f}"  # noqa: E731
         for r in rows:
             print(
                 f"{r['mass_kg'] / 1000:7.1f} {r['obstacle_height_m']:5.0f} {r['obstacle_distance_m']:7.0f} "
                 f"{'yes' if r['engine_failed'] else 'no':>5} {f(r['x_tvv_m']):>8} {f(r['x_v1_m']):>7} "
-                f"{f(r['lead_m']):>7} {f(r['runway_reserve_m']):>8}  {r['outcome'] or r['status']}"
+                f"{f(r['lead_m']):>7} {f(r['runway_reserve_m']):>9}  {r['outcome'] or r['status']}"
             )
-        for k, v in claims.items():
-            print(
-                f"claim {k}: {v['held']}/{v['points']} points {'hold' if v['holds'] else 'do not all hold'}"
-            )
+        for line in claim_lines(claims):
+            print(line)
     return EXIT_OK
 
 
@@ -573,9 +626,14 @@ def cmd_campaign_list(args: argparse.Namespace) -> int:
     """The campaigns stored in a results database."""
     from app.results import ResultsDB
 
-    rows = ResultsDB(Path(args.db)).campaigns()
+    if not Path(args.db).exists():  # a read-only command creates no database
+        rows: list[dict[str, Any]] = []
+    else:
+        rows = ResultsDB(Path(args.db)).campaigns()
     if args.json:
         print(json.dumps(rows))
+    elif not rows:
+        print(f"no campaigns in {args.db}")
     else:
         for r in rows:
             print(
@@ -616,8 +674,13 @@ def cmd_report(args: argparse.Namespace) -> int:
     camp = db.campaign(args.campaign)
     if camp is None:
         return _bad_input([f"campaign {args.campaign!r}: not in {args.db} (see `campaign list`)"])
-    write_report(db, camp, stats_summary(db, camp), out)
-    print(f"report of {camp.id} written to {out}")
+    if camp.kind == "series":
+        from app.report import write_series_report
+
+        write_series_report(db, camp, out)
+    else:
+        write_report(db, camp, stats_summary(db, camp), out)
+    print(f"report of {camp.id} ({camp.kind}) written to {out}")
     return EXIT_OK
 
 
@@ -750,11 +813,22 @@ def make_parser() -> argparse.ArgumentParser:
     csub = ca.add_subparsers(dest="campaign_cmd", required=True)
     cs = csub.add_parser("stats", help="the statistical test: random mass and CG")
     cs.add_argument("scenario", nargs="?", help="the nominal scenario (default: embedded)")
-    cs.add_argument("--set", action="append", metavar="KEY=VALUE")
-    cs.add_argument("--trials", type=int, default=1000)
-    cs.add_argument("--mass-3sigma-pct", type=float, default=5.0)
-    cs.add_argument("--cg-3sigma-pct", type=float, default=10.0)
-    cs.add_argument("--dist", choices=["normal", "uniform"], default="normal")
+    cs.add_argument(
+        "--set", action="append", metavar="KEY=VALUE", help="change the nominal scenario (dotted)"
+    )
+    cs.add_argument("--trials", type=int, default=1000, help="trials (default 1000, the paper's)")
+    cs.add_argument(
+        "--mass-3sigma-pct", type=float, default=5.0, help="3 sigma of the mass, %% of nominal"
+    )
+    cs.add_argument(
+        "--cg-3sigma-pct", type=float, default=10.0, help="3 sigma of the CG, %% of nominal"
+    )
+    cs.add_argument(
+        "--dist",
+        choices=["normal", "uniform"],
+        default="normal",
+        help="distribution of mass and CG (uniform: the same sigma)",
+    )
     cs.add_argument(
         "--takeoff-data",
         choices=["nominal", "actual"],
@@ -762,7 +836,9 @@ def make_parser() -> argparse.ArgumentParser:
         help="V-speeds of the nominal loading (default) or each trial's own data card",
     )
     cs.add_argument("--seed", type=int, default=None, help="default: drawn, printed and stored")
-    cs.add_argument("--db", default=str(DEFAULT_DB), help="results database (SQLite)")
+    cs.add_argument(
+        "--db", default=str(DEFAULT_DB), help="results database, SQLite (default results/stand.sqlite)"
+    )
     cs.add_argument("--workers", type=int, default=None, help="processes (default: every core)")
     cs.add_argument(
         "--dask", metavar="tcp://HOST:PORT", help="send the trials to a Dask cluster's scheduler"
@@ -770,11 +846,16 @@ def make_parser() -> argparse.ArgumentParser:
     cs.add_argument(
         "--keep-series",
         action="store_true",
-        help="keep each trial's time series as Parquet beside the database (DB.series/CAMPAIGN/)",
+        help="keep each trial's time series as Parquet beside the database (for x.sqlite: "
+        "x.series/CAMPAIGN/NNNNNN.parquet)",
     )
-    cs.add_argument("--zone-inner-sigma", type=float, default=1.0)
-    cs.add_argument("--zone-outer-sigma", type=float, default=2.0)
-    cs.add_argument("--no-progress", action="store_true")
+    cs.add_argument(
+        "--zone-inner-sigma", type=float, default=1.0, help="centre zone: mean +- this many sigma"
+    )
+    cs.add_argument(
+        "--zone-outer-sigma", type=float, default=2.0, help="outer zones: beyond this many sigma"
+    )
+    cs.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     cs.add_argument(
         "--no-sensitivity", action="store_true", help="skip the sensitivity table (8 more runs)"
     )
@@ -799,7 +880,8 @@ def make_parser() -> argparse.ArgumentParser:
     se.add_argument(
         "--keep-series",
         action="store_true",
-        help="keep each trial's time series as Parquet beside the database (DB.series/CAMPAIGN/)",
+        help="keep each trial's time series as Parquet beside the database (for x.sqlite: "
+        "x.series/CAMPAIGN/NNNNNN.parquet)",
     )
     se.add_argument("--no-progress", action="store_true")
     se.add_argument("--json", action="store_true")

@@ -83,7 +83,8 @@ def report_html(db: ResultsDB, camp: Campaign, summary: dict[str, Any]) -> str:
         ("campaign", camp.id),
         ("scenario", f"{camp.scenario_name} ({camp.scenario_hash[:12]})"),
         ("seed", str(camp.seed)),
-        ("options", str(camp.options)),
+        ("options", ", ".join(f"{k} = {v}" for k, v in sorted(camp.options.items()))),
+        ("random factors", _random_factors(camp)),
         ("code version", camp.code_version),
         ("created", camp.created_utc),
         (
@@ -115,9 +116,93 @@ def report_html(db: ResultsDB, camp: Campaign, summary: dict[str, Any]) -> str:
     )
 
 
+def _random_factors(camp: Campaign) -> str:
+    """The nominal scenario's [random] table as one line (beyond mass and CG)."""
+    import json
+
+    table = json.loads(camp.scenario_json).get("random") or {}
+    parts = [f"{k}: sigma {v['sigma']:g} {v['kind']}" for k, v in sorted(table.items()) if v]
+    return "; ".join(parts) or "none beyond mass and CG"
+
+
+def series_report_html(db: ResultsDB, camp: Campaign) -> str:
+    """A series campaign's report: provenance, the claims checked, the plot, every point."""
+    from app.campaign import claim_lines, series_claims, series_figure, series_table
+
+    rows = series_table(db, camp)
+    claims = series_claims(rows)
+
+    def f(v: Any) -> str:
+        return "-" if v is None else f"{v:.0f}"
+
+    head = "".join(
+        f"<th>{html.escape(h)}</th>"
+        for h in (
+            "mass, t",
+            "obstacle height, m",
+            "past the end, m",
+            "engine failed",
+            "X_TVV, m",
+            "X_V1, m",
+            "lead, m",
+            "reserve, m",
+            "outcome",
+        )
+    )
+    body = "".join(
+        "<tr>"
+        + "".join(
+            f"<td>{html.escape(c)}</td>"
+            for c in (
+                f"{r['mass_kg'] / 1000:.1f}",
+                f"{r['obstacle_height_m']:.0f}",
+                f"{r['obstacle_distance_m']:.0f}",
+                "yes" if r["engine_failed"] else "no",
+                f(r["x_tvv_m"]),
+                f(r["x_v1_m"]),
+                f(r["lead_m"]),
+                f(r["runway_reserve_m"]),
+                str(r["outcome"] or r["status"]),
+            )
+        )
+        + "</tr>"
+        for r in rows
+    )
+    prov = [
+        ("campaign", camp.id),
+        ("scenario", f"{camp.scenario_name} ({camp.scenario_hash[:12]})"),
+        ("options", ", ".join(f"{k} = {v}" for k, v in sorted(camp.options.items()))),
+        ("code version", camp.code_version),
+        ("created", camp.created_utc),
+        ("points stored", f"{len(rows)} of {camp.trials}"),
+    ]
+    claims_html = "".join(f"<li>{html.escape(line)}</li>" for line in claim_lines(claims))
+    return (
+        "<!doctype html><html><head><meta charset='utf-8'><title>series "
+        f"{html.escape(camp.id)}</title></head><body style='font-family:sans-serif'>"
+        f"<h1>Series of takeoffs</h1>{_table(prov)}"
+        f"<h2>The paper's claims, on the all-engine points</h2><ul>{claims_html}</ul>"
+        + series_figure(rows).to_html(full_html=False, include_plotlyjs=True)
+        + "<h2>Every point (X from brake release; reserve L_res: the obstacle's position "
+        "minus the predicted energy point)</h2>"
+        f"<table border='1' cellpadding='4' style='border-collapse:collapse'><tr>{head}</tr>"
+        f"{body}</table>"
+        "<p>The aircraft is a stand-in model built from public figures, not certified data.</p>"
+        "</body></html>"
+    )
+
+
+def write_series_report(db: ResultsDB, camp: Campaign, out: Path) -> None:
+    """Write a series campaign's report atomically."""
+    _write_atomic(series_report_html(db, camp), out)
+
+
 def write_report(db: ResultsDB, camp: Campaign, summary: dict[str, Any], out: Path) -> None:
     """Write the report atomically (a failed write leaves no half file)."""
-    text = report_html(db, camp, summary)
+    _write_atomic(report_html(db, camp, summary), out)
+
+
+def _write_atomic(text: str, out: Path) -> None:
     fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", dir=out.parent or Path("."))
     try:
         with os.fdopen(fd, "w", encoding="utf-8") as f:

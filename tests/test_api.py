@@ -129,6 +129,7 @@ def test_run_equals_the_command_line_and_its_time_series(
         got.pop(k), want.pop(k)
     same(got, want)
     assert st["outcome"] == want["outcome"]
+    assert st["scenario_hash"] == want["scenario_hash"]  # one meaning: the scenario as flown
     assert any(x["id"] == rid for x in c.get("/runs").json()["runs"])
     # time series: all columns, a selection, decimated with first and last kept
     full = c.get(f"/runs/{rid}/timeseries").json()
@@ -595,6 +596,8 @@ def test_serve_command_no_ui(tmp_path: Path) -> None:
             doc = c.get("/openapi.json").json()
             assert "/runs" in doc["paths"] and "/campaigns" in doc["paths"]
             assert c.get("/docs").status_code == 200
+            root = c.get("/")  # the URL printed leads to the API's document
+            assert root.status_code == 307 and root.headers["location"] == "/docs"
             body = {"scenario": FAST, "overrides": {"sim.max_time_s": 10}}
             assert c.post("/runs", json=body).status_code == 401
             r = c.post("/runs", json=body, headers={"Authorization": f"Bearer {TOKEN}"})

@@ -221,6 +221,31 @@ def test_bad_campaign_options_name_the_field(tmp_path: Path) -> None:
     assert out.returncode == 2
     assert "--trials: 0 (allowed: 1 to 1000000)" in out.stderr
     assert not db.exists()
+    bad_zones = [*_cmd(db, 5, 1), "--zone-inner-sigma", "3", "--zone-outer-sigma", "1"]
+    out = subprocess.run(bad_zones, cwd=ROOT, capture_output=True, text=True)
+    assert out.returncode == 2 and "0 < inner < outer" in out.stderr
+    assert not db.exists()  # refused before any trial ran
+    listed = subprocess.run(
+        [sys.executable, "-m", "app", "campaign", "list", "--db", str(db)],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+    )
+    assert listed.returncode == 0 and "no campaigns" in listed.stdout and not db.exists()
+
+
+def test_tiny_campaign_json_is_strict(tmp_path: Path) -> None:
+    """With 3 trials the kurtosis is undefined: --json says null, never NaN."""
+    db = tmp_path / "t.sqlite"
+    out = subprocess.run(
+        [*_cmd(db, 3, 1), "--json", "--no-sensitivity"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    d = json.loads(out.stdout, parse_constant=lambda c: pytest.fail(f"{c} in --json"))
+    assert d["trials"] == 3 and d["kurtosis_se_normal"] is None
 
 
 def test_dask_cluster_gives_the_local_results(tmp_path: Path) -> None:
@@ -440,6 +465,12 @@ def test_series_grid_table_and_claims(tmp_path: Path) -> None:
         assert near["x_tvv_m"] is None or far["x_tvv_m"] < near["x_tvv_m"]
     again = run_series_campaign(Scenario(), opt, db, workers=2)
     assert again.id == camp.id and len(db.trials(camp.id)) == 4
+    from app.cli import main
+
+    assert main(["report", camp.id, "--db", str(db.path), "--out", str(tmp_path / "s.html")]) == 0
+    page = (tmp_path / "s.html").read_text(encoding="utf-8")
+    assert "Series of takeoffs" in page and "claim beyond_1500_m_energy_before_vr" in page
+    assert page.count("<tr>") == 1 + 4 + 6  # header, the 4 points, the 6 provenance rows
     c = series_claims(
         [
             {
