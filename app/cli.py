@@ -837,7 +837,9 @@ def make_parser() -> argparse.ArgumentParser:
     )
     cs.add_argument("--seed", type=int, default=None, help="default: drawn, printed and stored")
     cs.add_argument(
-        "--db", default=str(DEFAULT_DB), help="results database, SQLite (default results/stand.sqlite)"
+        "--db",
+        default=str(DEFAULT_DB),
+        help="results database, SQLite (default results/stand.sqlite)",
     )
     cs.add_argument("--workers", type=int, default=None, help="processes (default: every core)")
     cs.add_argument(
