@@ -268,6 +268,8 @@ def run_stats_campaign(
     keep_series: keep each trial's time series as Parquet beside the database.
     """
     seed = secrets.randbelow(2**31 - 1) if seed is None else seed
+    if dask_address is not None:
+        check_dask(dask_address)  # an unreachable cluster leaves no empty campaign behind
     options = asdict(opt)
     cid = campaign_id(nominal, options, seed, "stats")
     camp = db.campaign(cid)
@@ -361,6 +363,21 @@ def execute(
                 if nxt is not None:
                     pending[ex.submit(run_trial, camp.scenario_json, draws[nxt], keep_series)] = nxt
     return camp
+
+
+def check_dask(address: str, timeout_s: float = 30.0) -> None:
+    """Raise RuntimeError naming the address when no Dask scheduler answers there."""
+    try:
+        from distributed import Client
+    except ImportError as exc:  # pragma: no cover - the message is the point
+        raise RuntimeError(
+            "--dask needs dask.distributed: pip install 'dask[distributed]'"
+        ) from exc
+    try:
+        with Client(address, timeout=timeout_s):
+            pass
+    except (OSError, TimeoutError) as exc:
+        raise RuntimeError(f"--dask {address}: no scheduler answers ({exc})") from None
 
 
 def _run_on_dask(
@@ -585,6 +602,8 @@ def run_series_campaign(
     keep_series: bool = False,
 ) -> Campaign:
     """Run (or resume) the series; each point with its own takeoff data (the crew's card)."""
+    if dask_address is not None:
+        check_dask(dask_address)
     options = asdict(opt)
     pts = series_points(nominal, opt)
     cid = campaign_id(nominal, options, 0, "series")

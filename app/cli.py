@@ -117,9 +117,15 @@ def format_summary(s: dict[str, Any]) -> str:
         + (", OVER MTOW" if s["over_mtow"] else "")
         + f", flaps {s['flaps_deg']:g}, thrust {100 * s['thrust_fraction']:.0f} %)",
         f"outcome: {s['outcome']}  ({s['outcome_reason']})",
+        *(
+            f"engine failure at {e['x_m']:.0f} m from brake release, CAS {e['cas_mps']:.1f} m/s "
+            f"= {e['cas_mps'] * kt:.0f} kt, t {e['t_s']:.1f} s"
+            for e in s.get("events") or []
+            if e.get("name") == "engine_failure"
+        ),
         f"V1 {sp('v1_mps')}   VR {sp('vr_mps')}   V2 {sp('v2_mps')}  (CAS)",
         f"X_V1 {d('x_v1_m')}  X_VR {d('x_vr_m')}  lift-off {d('x_liftoff_m')} at {sp('v_liftoff_mps')}",
-        f"35 ft at {d('x_35ft_m')}  obstacle at {d('x_obstacle_m')}, clearance {d('obstacle_clearance_m')}"
+        f"35 ft at {d('x_35ft_m')}  obstacle at {d('x_obstacle_m')} from brake release, clearance {d('obstacle_clearance_m')}"
         + (" (below its top)" if (s.get("obstacle_clearance_m") or 0.0) < 0 else ""),
         f"energy point (truth) {d('x_energy_m')}  min speed after 35 ft {sp('min_speed_after_35ft_mps')}",
         f"monitor ({s.get('correction')}): X_TVV {d('x_tvv_m')}"
@@ -153,7 +159,16 @@ def cmd_check(args: argparse.Namespace) -> int:
         return _bad_input([f"--jobs: {jobs} (allowed: 1 or more)"])
     here = Path.cwd()
     default = SCENARIOS_DIR.relative_to(here) if SCENARIOS_DIR.is_relative_to(here) else None
-    paths = [Path(p) for p in args.paths] if args.paths else [default or SCENARIOS_DIR]
+
+    def as_path(ref: str) -> Path:  # a path, or a scenario's name as `run` takes it
+        if Path(ref).exists():
+            return Path(ref)
+        try:
+            return resolve_scenario_path(ref)
+        except ScenarioError:
+            return Path(ref)  # discover() reports it missing
+
+    paths = [as_path(p) for p in args.paths] if args.paths else [default or SCENARIOS_DIR]
     try:  # the operator's git-ignored folder is checked only when named
         files = discover(paths, skip_dirs=[USER_SCENARIOS_DIR])
     except CheckUsageError as exc:

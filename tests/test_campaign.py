@@ -234,6 +234,19 @@ def test_bad_campaign_options_name_the_field(tmp_path: Path) -> None:
     assert listed.returncode == 0 and "no campaigns" in listed.stdout and not db.exists()
 
 
+def test_unreachable_dask_scheduler_is_named() -> None:
+    """No scheduler at the address: a RuntimeError naming it (checked before any row is made)."""
+    import socket
+
+    from app.campaign import check_dask
+
+    with socket.socket() as sk:  # a port nobody listens on
+        sk.bind(("127.0.0.1", 0))
+        port = sk.getsockname()[1]
+    with pytest.raises(RuntimeError, match=f"--dask tcp://127.0.0.1:{port}: no scheduler answers"):
+        check_dask(f"tcp://127.0.0.1:{port}", timeout_s=2.0)
+
+
 def test_tiny_campaign_json_is_strict(tmp_path: Path) -> None:
     """With 3 trials the kurtosis is undefined: --json says null, never NaN."""
     db = tmp_path / "t.sqlite"

@@ -322,7 +322,18 @@ def test_check_command_misuse(tmp_path: Path, capsys: pytest.CaptureFixture[str]
     assert main(["check", str(tmp_path), "--jobs", "0"]) == 2
     assert "--jobs: 0 (allowed: 1 or more)" in capsys.readouterr().err
     assert main(["check", str(tmp_path), "--junit", str(tmp_path)]) == 2
+    capsys.readouterr()
+    (tmp_path / "plain").write_text("")  # --junit in a "folder" that is a file: before any run
+    assert main(["check", str(tmp_path / "a.toml"), "--junit", str(tmp_path / "plain" / "x")]) == 2
+    err = capsys.readouterr()
+    assert "--junit: cannot make its folder" in err.err and "FAIL" not in err.out
     assert main(["check", "--bogus"]) == 2
+
+
+def test_check_takes_a_scenario_name_as_run_does(capsys: pytest.CaptureFixture[str]) -> None:
+    """`check table1_070t_energetic` finds the shipped file, as `run` would."""
+    assert main(["check", "table1_070t_energetic"]) == 0
+    assert "PASS" in capsys.readouterr().out
 
 
 def test_default_is_the_shipped_folder() -> None:
