@@ -106,7 +106,10 @@ class Accelerometer:
         """One measured sample of n_x from the true one, g."""
         if not self.active:
             return nx_true
-        return nx_true + self.bias_g + float(self.draws(1, self.noise_g)[0])
+        if self.uniform:  # scalar draws: the same numbers as draws(n), without an array
+            half = math.sqrt(3.0) * self.noise_g
+            return nx_true + self.bias_g + float(self.rng.uniform(-half, half))
+        return nx_true + self.bias_g + float(self.rng.normal(0.0, self.noise_g))
 
 
 def measured_nx(sc: Scenario, nx_true: np.ndarray) -> np.ndarray:
