@@ -28,6 +28,7 @@ from typing import Any, Literal
 
 import numpy as np
 
+from app.output import parquet_bytes, write_file_atomic
 from app.provenance import code_version
 from app.results import Campaign, ResultsDB, utc_now
 from dynamics.scenario import Scenario, derive, scenario_from_dict
@@ -178,7 +179,7 @@ def run_trial(
             "wall_s": time.perf_counter() - t0,
         }
         if keep_series:
-            out["series_parquet"] = series_parquet(res.series, {"scenario_hash": sc.content_hash()})
+            out["series_parquet"] = parquet_bytes(res.series, {"scenario_hash": sc.content_hash()})
         return out
     except Exception as exc:  # recorded with its reason; the campaign goes on
         return {
@@ -187,18 +188,6 @@ def run_trial(
             "outputs": {},
             "wall_s": time.perf_counter() - t0,
         }
-
-
-def series_parquet(series: dict[str, np.ndarray], meta: dict[str, Any]) -> bytes:
-    """A run's time series as Parquet bytes (SI columns), with meta in the schema."""
-    import pyarrow as pa
-    import pyarrow.parquet as pq
-
-    table = pa.table({k: pa.array(np.asarray(v)) for k, v in series.items()})
-    table = table.replace_schema_metadata({b"takeoff_stand": json.dumps(meta).encode()})
-    buf = pa.BufferOutputStream()
-    pq.write_table(table, buf, compression="zstd")
-    return bytes(buf.getvalue().to_pybytes())
 
 
 def series_dir(db_path: Path, campaign_id: str) -> Path:
@@ -220,13 +209,6 @@ def read_trial_series(db_path: Path, campaign_id: str, idx: int) -> dict[str, np
         return None
     t = pq.read_table(path)
     return {name: t.column(name).to_numpy() for name in t.column_names}
-
-
-def _write_atomic(path: Path, data: bytes) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    tmp.write_bytes(data)
-    os.replace(tmp, path)
 
 
 def trial_scenario(nominal: Scenario, opt: StatsOptions) -> Scenario:
@@ -332,7 +314,8 @@ def execute(
         blob = res.pop("series_parquet", None)
         if blob is not None:
             path = series_file(db.path, camp.id, i)
-            _write_atomic(path, blob)
+            path.parent.mkdir(parents=True, exist_ok=True)
+            write_file_atomic(path, blob)
             res["outputs"]["series_file"] = str(path.relative_to(db.path.parent))
         row = {"seed": draws[i].get("sim.seed", 0), "inputs": draws[i], **res}
         if db.record(camp, i, row):

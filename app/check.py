@@ -9,9 +9,8 @@ or a run that raises, is a failure with its message, never a crash of the comman
 
 from __future__ import annotations
 
+import io
 import math
-import os
-import tempfile
 import time
 import types
 import typing
@@ -296,15 +295,9 @@ def junit_tree(results: list[CaseResult], total_time_s: float) -> ET.ElementTree
 
 def write_junit(results: list[CaseResult], path: Path, total_time_s: float) -> None:
     """Write the JUnit XML file atomically (its folder created if missing)."""
+    from app.output import write_file_atomic
+
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            junit_tree(results, total_time_s).write(f, encoding="utf-8", xml_declaration=True)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # a report for CI to pick up, not a private temporary
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    buf = io.BytesIO()
+    junit_tree(results, total_time_s).write(buf, encoding="utf-8", xml_declaration=True)
+    write_file_atomic(path, buf.getvalue())  # readable by a CI uploader

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import os
-import tempfile
 import tomllib
 from pathlib import Path
 from typing import Any
@@ -114,7 +112,6 @@ def _write(data: dict[str, Any], path: Path) -> None:
             emit(top, table)
     text = "\n".join(lines) + "\n"
     tomllib.loads(text)  # never write what cannot be read back
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".defaults.", suffix=".tmp")
-    with os.fdopen(fd, "w", encoding="utf-8") as fh:
-        fh.write(text)
-    os.replace(tmp, path)
+    from app.output import write_file_atomic
+
+    write_file_atomic(path, text)

@@ -7,15 +7,14 @@ taken by a shipped file is refused, and a user file is replaced only when asked.
 
 from __future__ import annotations
 
-import os
 import re
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import tomli_w
 
+from app.output import write_file_atomic
 from dynamics.scenario import Scenario, ScenarioError, load_scenario
 
 NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,59}$")
@@ -114,14 +113,7 @@ class ScenarioLibrary:
         sc = sc.model_copy(update={"name": name})
         text = scenario_toml(sc)
         self.user_dir.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{name}.", suffix=".tmp", dir=self.user_dir)
-        try:
-            with os.fdopen(fd, "w", encoding="utf-8") as f:
-                f.write(text)
-            os.replace(tmp, path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
+        write_file_atomic(path, text)
         return path
 
     def free_name(self, base: str) -> str:

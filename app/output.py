@@ -25,34 +25,49 @@ def check_out_path(path: Path) -> None:
         raise OutputError(f"--out {path}: is a folder; give a file name")
 
 
+def write_file_atomic(path: Path, data: bytes | str) -> None:
+    """Write a whole file at once: a temporary beside it, then a rename (a failed write leaves
+    no half file); an ordinary file's permissions (mkstemp alone would make it 0600)."""
+    blob = data.encode("utf-8") if isinstance(data, str) else data
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(blob)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def parquet_bytes(series: dict[str, np.ndarray], meta: dict[str, Any]) -> bytes:
+    """A time series as Parquet bytes (one column each, SI), with meta in the schema."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    table = pa.table({k: pa.array(np.asarray(v)) for k, v in series.items()})
+    table = table.replace_schema_metadata({b"takeoff_stand": json.dumps(meta).encode()})
+    buf = pa.BufferOutputStream()
+    pq.write_table(table, buf, compression="zstd")
+    return bytes(buf.getvalue().to_pybytes())
+
+
+def csv_text(series: dict[str, np.ndarray], provenance: dict[str, Any]) -> str:
+    """A time series as CSV text with a '# key: value' provenance header."""
+    lines = [f"# {k}: {v}" for k, v in provenance.items()]
+    cols = list(series)
+    lines.append(",".join(cols))
+    data = np.column_stack([series[c] for c in cols]) if cols else np.zeros((0, 0))
+    lines.extend(",".join(repr(float(x)) for x in row) for row in data)
+    return "\n".join(lines) + "\n"
+
+
 def write_series(path: Path, series: dict[str, np.ndarray], provenance: dict[str, Any]) -> None:
     """Write the series to path (.csv with a '# key: value' header, or .parquet with metadata)."""
     check_out_path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        if path.suffix.lower() == ".csv":
-            with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
-                for k, v in provenance.items():
-                    fh.write(f"# {k}: {v}\n")
-                cols = list(series)
-                fh.write(",".join(cols) + "\n")
-                data = np.column_stack([series[c] for c in cols]) if cols else np.zeros((0, 0))
-                for row in data:
-                    fh.write(",".join(repr(float(x)) for x in row) + "\n")
-        else:
-            os.close(fd)
-            import pyarrow as pa
-            import pyarrow.parquet as pq
-
-            table = pa.table({k: pa.array(v) for k, v in series.items()})
-            meta = {b"takeoff_stand": json.dumps(provenance).encode()}
-            table = table.replace_schema_metadata({**(table.schema.metadata or {}), **meta})
-            pq.write_table(table, tmp)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; a result file is an ordinary file
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    if path.suffix.lower() == ".csv":
+        write_file_atomic(path, csv_text(series, provenance))
+    else:
+        write_file_atomic(path, parquet_bytes(series, provenance))

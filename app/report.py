@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 import html
-import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
+from app.output import write_file_atomic
 from app.results import Campaign, ResultsDB
 
 
@@ -194,23 +193,9 @@ def series_report_html(db: ResultsDB, camp: Campaign) -> str:
 
 def write_series_report(db: ResultsDB, camp: Campaign, out: Path) -> None:
     """Write a series campaign's report atomically."""
-    _write_atomic(series_report_html(db, camp), out)
+    write_file_atomic(out, series_report_html(db, camp))
 
 
 def write_report(db: ResultsDB, camp: Campaign, summary: dict[str, Any], out: Path) -> None:
     """Write the report atomically (a failed write leaves no half file)."""
-    _write_atomic(report_html(db, camp, summary), out)
-
-
-def _write_atomic(text: str, out: Path) -> None:
-    fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", dir=out.parent or Path("."))
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # a shared report, not a private temporary file
-        os.replace(tmp, out)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    write_file_atomic(out, report_html(db, camp, summary))
