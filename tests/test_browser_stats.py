@@ -8,69 +8,31 @@ shown are checked against `app.campaign.stats_summary` read from the same file.
 from __future__ import annotations
 
 import shutil
-from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-import pytest
-from playwright.sync_api import Page, expect, sync_playwright
+from browser_steps import ARTIFACTS, ROOT, UI_WAIT_MS, choose, set_number, tab
+from browser_steps import open_page as _open_page
+from playwright.sync_api import Page, expect
 
 from app.auth import AccessPolicy
 from app.campaign import StatsOptions, run_stats_campaign, stats_summary
 from app.results import ResultsDB
 from dynamics.scenario import Scenario
-from ui.browser import launch
 from ui.stand import StandServer
 from ui.stats_panel import campaign_label
 
-ROOT = Path(__file__).resolve().parent.parent
-ARTIFACTS = ROOT / "artifacts" / "browser"
-UI_WAIT_MS = 20_000
 TOKEN = "a-long-test-token"
 
 
-@pytest.fixture(scope="module")
-def browser() -> Iterator[Any]:
-    """One headless Chromium for the module (a fresh context per page)."""
-    with sync_playwright() as p:
-        b = launch(p)
-        yield b
-        b.close()
-
-
 def open_page(browser: Any, stand: StandServer) -> Page:
-    """A new browser window on the stand, once its panel is up."""
-    page = browser.new_context(viewport={"width": 1400, "height": 1000}).new_page()
-    page.goto(stand.url)
-    page.get_by_role("button", name="Start takeoff").wait_for(timeout=UI_WAIT_MS)
-    page.add_style_tag(content=".mantine-Notification-root { display: none !important; }")
-    return page
-
-
-def tab(page: Page, name: str) -> None:
-    """Open a panel tab."""
-    page.get_by_role("tab", name=name).click()
-    page.wait_for_timeout(150)
-
-
-def set_number(page: Page, label: str, value: float) -> None:
-    """Type a value into a number box and leave it (viser applies it on blur)."""
-    box = page.get_by_label(label, exact=True)
-    box.fill(str(value))
-    box.press("Tab")
-    page.wait_for_timeout(200)
+    """A taller window: the Statistics tab's plots below its numbers."""
+    return _open_page(browser, stand, height_px=1000)
 
 
 def text_box(page: Page, label: str) -> Any:
     """viser's text box: its label's row holds the input (the label has no input id)."""
     return page.locator(f"xpath=//label[normalize-space()='{label}']/following::input[1]")
-
-
-def choose(page: Page, label: str, option: str) -> None:
-    """Pick a dropdown entry."""
-    page.get_by_label(label, exact=True).click()
-    page.get_by_role("option", name=option, exact=True).click()
-    page.wait_for_timeout(200)
 
 
 def test_statistics_tab_runs_shows_and_browses_campaigns(browser: Any, tmp_path: Path) -> None:
