@@ -1,446 +1,23 @@
-"""`python -m app bench`: the stand's speed against a bare JSBSim loop on the same model."""
+"""`python -m app bench`: the stand's speed against a bare JSBSim loop on the same model, a
+campaign's parallel efficiency, and the browser's cost (`app.bench_browser`)."""
 
 from __future__ import annotations
 
-import statistics
+import argparse
+import json
+import os
+import tempfile
 import time
+from pathlib import Path
 from typing import Any
 
+from app.bench_browser import browser_figures
+from app.bench_stand import run_bench
+from app.inputs import EXIT_OK, bad_input, build_scenario
 from dynamics.scenario import Scenario
-
-
-def bare_us_per_step(sc: Scenario, steps: int) -> float:
-    """Wall time of a bare FGFDMExec.run() loop on the scenario's model (full thrust roll), us/step."""
-    from dynamics.takeoff import TakeoffSim
-
-    sim = TakeoffSim(sc)  # same model, same set-up, then a bare loop
-    fdm = sim.model.fdm
-    for i in range(sim.at.engines):
-        fdm[f"fcs/throttle-cmd-norm[{i}]"] = 1.0
-    fdm["fcs/left-brake-cmd-norm"] = 0.0
-    fdm["fcs/right-brake-cmd-norm"] = 0.0
-    run = fdm.run
-    t0 = time.perf_counter()
-    for _ in range(steps):
-        run()
-    return (time.perf_counter() - t0) / steps * 1e6
-
-
-def run_bench(sc: Scenario, repeats: int = 5) -> dict[str, Any]:
-    """Best-of-N figures, stand and bare loop interleaved: realtime factor, us/step, ratio.
-
-    The machine's speed drifts by tens of percent between seconds here; interleaving the
-    two measurements and taking each one's minimum keeps the ratio honest.
-    """
-    from dynamics.takeoff import TakeoffSim
-
-    best_wall = float("inf")
-    best_bare = float("inf")
-    steps = 0
-    sim_time = 0.0
-    ratios = []
-    for _ in range(max(1, repeats)):
-        sim = TakeoffSim(sc)
-        sim.run()
-        if sim.wall_time_s < best_wall:
-            best_wall = sim.wall_time_s
-            steps = sim.steps
-            sim_time = float(sim.summary()["sim_time_s"])
-        bare_i = bare_us_per_step(sc, min(sim.steps, 8000))
-        best_bare = min(best_bare, bare_i)
-        ratios.append(sim.wall_time_s / max(sim.steps, 1) * 1e6 / bare_i)
-    stand = best_wall / max(steps, 1) * 1e6
-    return {
-        "scenario": sc.name,
-        "sim_time_s": round(sim_time, 3),
-        "steps": steps,
-        "wall_time_s": round(best_wall, 4),
-        "realtime_factor": round(sim_time / best_wall, 1),
-        "stand_us_per_step": round(stand, 2),
-        "bare_jsbsim_us_per_step": round(best_bare, 2),
-        # the median of back-to-back pairs: robust to the machine's drift
-        "ratio_to_bare_jsbsim": round(float(statistics.median(ratios)), 3),
-        "ratio_of_best_times": round(stand / best_bare, 3),
-        "control_rate_hz": round(1.0 / (sc.sim.dt_s * sc.sim.control_every), 1),
-        "record_rate_hz": round(1.0 / (sc.sim.dt_s * sc.sim.record_every), 1),
-        "model_rate_hz": round(1.0 / sc.sim.dt_s, 1),
-        "repeats": repeats,
-    }
-
-
-# --- the browser's cost: the live session headless, then with one real browser connected -------
-
-BROWSER_KEYS = (
-    "realtime_factor_session_headless",
-    "realtime_factor_with_browser",
-    "browser_cost_fraction",
-    "browser_cost_vs_stand_fraction",
-    "ui_updates_per_s",
-    "ui_updates_per_s_x8",
-    "publish_ticks_per_s",
-)
-"""The figures `browser_bench` adds to `python -m app bench` (null, with a note, when skipped)."""
-
-BROWSER_COST_LIMIT = 0.20
-"""The issue's bound: the browser may cost the simulation at most this fraction of its speed."""
-
-PANEL_TIMEOUT_S = 60.0
-PAGE_SETTLE_S = 1.0
-RUN_TIMEOUT_S = 120.0
-
-# counts the indicator updates the page actually shows: a change of the readout's time value
-# (`#ro-t`, data-si in s with 3 decimals) between two DOM mutation batches, time-stamped with
-# the wall clock (Date.now(), ms) so that Python can count them inside its own time windows.
-_UI_COUNTER_JS = """() => {
-  const c = { times: [], last: null };
-  window.__standUpdates = c;
-  const check = () => {
-    const e = document.getElementById('ro-t');
-    const v = e ? e.getAttribute('data-si') : null;
-    if (v !== c.last) { c.last = v; if (v !== null) c.times.push(Date.now()); }
-  };
-  new MutationObserver(check).observe(document.body, {
-    subtree: true, childList: true, characterData: true, attributes: true,
-    attributeFilter: ['data-si'],
-  });
-  check();
-}"""
-
-
-class BrowserUnavailableError(RuntimeError):
-    """No browser bench here: Playwright, the ui extra or the system Chromium is missing."""
-
-
-def _cpu_seconds() -> tuple[float, dict[int, float], float] | None:
-    """CPU time so far, s: (this process, each of its descendants (the browser), the machine).
-
-    From /proc (Linux); None elsewhere.
-    """
-    import os
-
-    try:
-        tick = float(os.sysconf("SC_CLK_TCK"))
-        with open("/proc/stat") as f:
-            cpu = [float(x) for x in f.readline().split()[1:]]
-        machine = (sum(cpu[:8]) - cpu[3] - cpu[4]) / tick  # all but idle and iowait
-        me = os.getpid()
-        parent: dict[int, int] = {}
-        used: dict[int, float] = {}
-        for name in os.listdir("/proc"):
-            if not name.isdigit():
-                continue
-            try:
-                with open(f"/proc/{name}/stat") as f:
-                    st = f.read().rsplit(")", 1)[1].split()
-            except OSError:
-                continue
-            pid = int(name)
-            parent[pid] = int(st[1])
-            used[pid] = (float(st[11]) + float(st[12])) / tick
-    except (OSError, ValueError, IndexError):
-        return None
-    kids: dict[int, float] = {}
-    for pid, u in used.items():
-        p = parent.get(pid, 0)
-        while p > 1 and p != me:
-            p = parent.get(p, 0)
-        if p == me and pid != me:
-            kids[pid] = u
-    return used.get(me, 0.0), kids, machine
-
-
-def _browser_processes() -> int:
-    """How many descendant processes (Playwright's driver, Chromium's) this process has."""
-    c = _cpu_seconds()
-    return len(c[1]) if c is not None else 0
-
-
-def _thread_cpu_seconds() -> dict[str, float]:
-    """CPU time so far of this process's live threads, s, summed by role (Linux; else empty).
-
-    Roles: "sim" (the session's simulation thread), "publish" (the stand's publishing thread),
-    "rest" (the main thread, viser's web server, Playwright's driver connection).
-    """
-    import os
-    import threading
-
-    role = {
-        t.native_id: (
-            "sim" if t.name == "stand-sim" else "publish" if t.name == "stand-publish" else "rest"
-        )
-        for t in threading.enumerate()
-        if t.native_id is not None
-    }
-    out = {"sim": 0.0, "publish": 0.0, "rest": 0.0}
-    try:
-        tick = float(os.sysconf("SC_CLK_TCK"))
-        for name in os.listdir("/proc/self/task"):
-            try:
-                with open(f"/proc/self/task/{name}/stat") as f:
-                    st = f.read().rsplit(")", 1)[1].split()
-            except OSError:
-                continue
-            out[role.get(int(name), "rest")] += (float(st[11]) + float(st[12])) / tick
-    except (OSError, ValueError, IndexError):
-        return {}
-    return out
-
-
-class _CpuSpan:
-    """CPU use over a span, in cores: the Python process (and its simulation and publishing
-    threads), its browser, everything else on the machine.
-
-    A browser process that ends inside the span has its last CPU counted as "other"; a thread
-    that ends inside it is not counted in the thread figures.
-    """
-
-    def __init__(self) -> None:
-        self.t0 = time.perf_counter()
-        self.c0 = _cpu_seconds()
-        self.th0 = _thread_cpu_seconds()
-
-    def cores(self) -> dict[str, float] | None:
-        c1 = _cpu_seconds()
-        th1 = _thread_cpu_seconds()
-        wall = time.perf_counter() - self.t0
-        if self.c0 is None or c1 is None or wall <= 0:
-            return None
-        me = c1[0] - self.c0[0]
-        kids = sum(u - self.c0[1].get(pid, 0.0) for pid, u in c1[1].items())
-        machine = c1[2] - self.c0[2]
-        out = {"python": me / wall}
-        if th1 and self.th0:
-            out["sim_thread"] = (th1["sim"] - self.th0["sim"]) / wall
-            out["publish_thread"] = (th1["publish"] - self.th0["publish"]) / wall
-        out.update({"browser": kids / wall, "other": (machine - me - kids) / wall})
-        return out
-
-
-def _timed_run(start: Any, session: Any) -> tuple[float, float, float, float]:
-    """One takeoff at the session's acceleration: (sim s, wall s, wall-clock start and end, s).
-
-    Timed from `start()` returning (the data card is built inside it, not timed) to the run's
-    end, polled every 2 ms (about 1 % of a 0.2 s run).
-    """
-    start()
-    t0, w0 = time.perf_counter(), time.time()
-    while True:
-        run = session.run
-        if run is not None and run.done:
-            break
-        if time.perf_counter() - t0 > RUN_TIMEOUT_S:
-            raise RuntimeError(f"a takeoff did not finish within {RUN_TIMEOUT_S:g} s")
-        time.sleep(0.002)
-    t1, w1 = time.perf_counter(), time.time()
-    if run.error is not None:
-        raise RuntimeError(f"the benchmark's takeoff failed: {run.error}")
-    return run.t_s, t1 - t0, w0, w1
-
-
-def _runs_for(start: Any, session: Any, seconds: float, least: int = 2) -> list[tuple[float, ...]]:
-    """Takeoffs back to back until `seconds` of timed wall time (at least `least` runs)."""
-    out: list[tuple[float, ...]] = []
-    while len(out) < least or sum(r[1] for r in out) < seconds:
-        out.append(_timed_run(start, session))
-    return out
-
-
-def _quiet_stdout() -> Any:
-    """viser prints its banner on stdout; `bench --json` keeps stdout for the JSON object."""
-    import contextlib
-    import sys
-
-    return contextlib.redirect_stdout(sys.stderr)
-
-
-def browser_bench(
-    sc: Scenario,
-    seconds: float = 12.0,
-    rounds: int = 4,
-    x8_seconds: float = 1.5,
-    stand_realtime_factor: float | None = None,
-) -> dict[str, Any]:
-    """The live session's speed headless and with one real browser connected, and the UI rate.
-
-    `rounds` times, back to back: (a) takeoffs at full speed on a `StandSession` with no server
-    and no browser, (b) a `StandServer` with one headless Chromium page connected: a takeoff
-    at x8 (UI updates counted over `x8_seconds`), then takeoffs at full speed. Each of (a) and
-    (b) runs about seconds / rounds of timed takeoffs. The browser page is closed and the
-    server stopped before the next (a), so the headless figure carries no idle browser. The
-    machine's speed drifts by tens of percent; the cost is the median of the rounds' paired
-    ratios, the speeds are medians over the rounds.
-
-    Raises BrowserUnavailableError when Playwright, viser or the system Chromium is missing.
-    """
-    import math
-
-    try:
-        from playwright.sync_api import sync_playwright
-    except ImportError as exc:
-        raise BrowserUnavailableError(
-            f"playwright is not installed ({exc}): pip install -e '.[dev]'"
-        ) from exc
-    try:
-        from ui.browser import chromium_path, launch
-        from ui.stand import StandServer
-    except ImportError as exc:
-        raise BrowserUnavailableError(
-            f"the browser stand needs {exc.name}, which is not installed: pip install -e ."
-        ) from exc
-    from app.session import StandSession
-
-    if chromium_path() is None:
-        raise BrowserUnavailableError(
-            "no system Chromium (apt-get install -y chromium, or set STAND_CHROMIUM)"
-        )
-    if stand_realtime_factor is None:
-        stand_realtime_factor = float(run_bench(sc, repeats=3)["realtime_factor"])
-    rounds = max(1, rounds)
-    per_block = seconds / rounds
-    warm = StandSession(sc)  # imports, the data card's caches, JSBSim's files: not timed
-    try:
-        warm.set_acceleration(math.inf)
-        _timed_run(lambda: warm.start(sc), warm)
-    finally:
-        warm.close()
-
-    rtf_h: list[float] = []
-    rtf_b: list[float] = []
-    ratios: list[float] = []
-    ui_full: list[float] = []
-    ui_x8: list[float] = []
-    ticks: list[float] = []
-    cpu_h: list[dict[str, float]] = []
-    cpu_b: list[dict[str, float]] = []
-    sim_times: set[float] = set()
-    connect_s: list[float] = []
-    with sync_playwright() as pw:
-        try:
-            browser = launch(pw)
-        except Exception as exc:  # RuntimeError when absent; Playwright's Error when it fails
-            raise BrowserUnavailableError(f"Chromium could not be launched: {exc}") from exc
-        try:
-            for _ in range(rounds):
-                # (a) headless: the session alone
-                sess = StandSession(sc)
-                try:
-                    sess.set_acceleration(math.inf)
-                    span = _CpuSpan()
-                    runs = _runs_for(lambda s=sess: s.start(sc), sess, per_block)
-                    c = span.cores()
-                finally:
-                    sess.close()
-                if c is not None:
-                    cpu_h.append(c)
-                h = sum(r[0] for r in runs) / sum(r[1] for r in runs)
-                sim_times.update(round(r[0], 3) for r in runs)
-                # (b) the stand with one browser
-                t_c = time.perf_counter()
-                with _quiet_stdout():
-                    srv = StandServer(sc, port=0)
-                page = None
-                try:
-                    page = browser.new_page()
-                    page.goto(srv.url)
-                    page.get_by_text("Start takeoff").first.wait_for(timeout=PANEL_TIMEOUT_S * 1000)
-                    while not srv.views and time.perf_counter() - t_c < PANEL_TIMEOUT_S:
-                        time.sleep(0.01)
-                    if len(srv.views) != 1:
-                        raise RuntimeError(f"{len(srv.views)} browsers connected, expected 1")
-                    page.evaluate(_UI_COUNTER_JS)
-                    connect_s.append(time.perf_counter() - t_c)
-                    time.sleep(PAGE_SETTLE_S)  # the page's first draws, as an operator waits
-                    sess_b = srv.session
-
-                    def start_b(srv: Any = srv) -> None:
-                        msg = srv.start()
-                        if msg:
-                            raise RuntimeError(f"the stand refused to start: {msg}")
-
-                    # x8: the UI rate at an acceleration the operator watches
-                    sess_b.set_acceleration(8.0)
-                    start_b()
-                    time.sleep(0.5)  # past the first frames and the scene's rebuild
-                    w0 = time.time()
-                    time.sleep(x8_seconds)
-                    w1 = time.time()
-                    sess_b.set_acceleration(math.inf)
-                    if not sess_b.wait_finished(RUN_TIMEOUT_S):
-                        raise RuntimeError("the x8 takeoff did not finish")
-                    # full speed, timed
-                    p0, t0 = srv.published, time.perf_counter()
-                    span = _CpuSpan()
-                    runs_b = _runs_for(start_b, sess_b, per_block)
-                    c = span.cores()
-                    ticks.append((srv.published - p0) / (time.perf_counter() - t0))
-                    if c is not None:
-                        cpu_b.append(c)
-                    times = [t / 1000.0 for t in page.evaluate("window.__standUpdates.times")]
-                finally:
-                    if page is not None:
-                        n_proc = _browser_processes()
-                        page.close()
-                        t_close = time.perf_counter()  # let its renderer end before (a)
-                        while (
-                            _browser_processes() >= n_proc and time.perf_counter() - t_close < 2.0
-                        ):
-                            time.sleep(0.05)
-                    with _quiet_stdout():
-                        srv.close()
-                b = sum(r[0] for r in runs_b) / sum(r[1] for r in runs_b)
-                sim_times.update(round(r[0], 3) for r in runs_b)
-                ui_x8.append(sum(w0 <= t <= w1 for t in times) / (w1 - w0))
-                n_ui = sum(sum(r[2] <= t <= r[3] for t in times) for r in runs_b)
-                ui_full.append(n_ui / sum(r[3] - r[2] for r in runs_b))
-                rtf_h.append(h)
-                rtf_b.append(b)
-                ratios.append(b / h)
-        finally:
-            browser.close()
-    if len(sim_times) != 1:  # the same takeoff every time, or the figures compare nothing
-        raise RuntimeError(f"the benchmark's takeoffs differ: sim times {sorted(sim_times)} s")
-
-    med = statistics.median
-    with_b = med(rtf_b)
-
-    def cores(spans: list[dict[str, float]]) -> dict[str, float] | None:
-        if not spans:
-            return None
-        return {k: round(med([s[k] for s in spans]), 2) for k in spans[0]}
-
-    return {
-        "realtime_factor_session_headless": round(med(rtf_h), 1),
-        "realtime_factor_with_browser": round(with_b, 1),
-        "browser_cost_fraction": round(1.0 - med(ratios), 3),
-        "browser_cost_vs_stand_fraction": round(1.0 - with_b / stand_realtime_factor, 3),
-        "ui_updates_per_s": round(med(ui_full), 1),
-        "ui_updates_per_s_x8": round(med(ui_x8), 1),
-        "publish_ticks_per_s": round(med(ticks), 1),
-        "browser_cost_limit": BROWSER_COST_LIMIT,
-        "browser_rounds": rounds,
-        "browser_rounds_cost_fraction": [round(1.0 - r, 3) for r in ratios],
-        "browser_connect_s": round(med(connect_s), 2),
-        # CPU in cores over the timed spans (median of the rounds): python = this process,
-        # browser = Chromium (its child processes), other = the rest of the machine
-        "cpu_cores_headless": cores(cpu_h),
-        "cpu_cores_with_browser": cores(cpu_b),
-    }
-
-
-def browser_figures(
-    sc: Scenario, stand_realtime_factor: float, skip: bool, seconds: float = 12.0
-) -> dict[str, Any]:
-    """`browser_bench`'s figures for `python -m app bench`, or nulls with `browser_note`."""
-    note = "skipped (--no-browser)" if skip else ""
-    if not skip:
-        try:
-            out = browser_bench(sc, seconds=seconds, stand_realtime_factor=stand_realtime_factor)
-        except BrowserUnavailableError as exc:
-            note = str(exc)
-        else:
-            out["browser_note"] = None
-            return out
-    return {**dict.fromkeys(BROWSER_KEYS), "browser_note": note}
+from dynamics.scenario_input import ScenarioError
+from services.results import ResultsDB
+from services.stats_campaign import StatsOptions, run_stats_campaign, trial_scenario
 
 
 def campaign_bench(
@@ -451,13 +28,6 @@ def campaign_bench(
     Efficiency = (trials x one trial's wall time on one core) / (cores x wall time of the
     parallel campaign), each campaign in a fresh database file.
     """
-    import os
-    import tempfile
-    from pathlib import Path
-
-    from app.campaign import StatsOptions, run_stats_campaign, trial_scenario
-    from app.results import ResultsDB
-
     cores = max(1, workers or os.cpu_count() or 1)
     trial_scenario(sc, StatsOptions())  # the nominal data card once, outside both timings
     with tempfile.TemporaryDirectory() as d:
@@ -480,3 +50,27 @@ def campaign_bench(
         "campaign_parallel_efficiency": round(n * one / (cores * wall), 3),
         "campaign_1000_trials_s_estimate": round(1000 / (n / wall), 1),
     }
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    """Benchmark the stand against a bare JSBSim loop, and the browser's cost to the session."""
+    try:
+        sc = build_scenario(args.scenario, args.set or [])
+    except ScenarioError as exc:
+        return bad_input(exc.problems)
+    if args.browser_seconds <= 0:
+        return bad_input([f"--browser-seconds: {args.browser_seconds} (allowed: above 0)"])
+    out = run_bench(sc, repeats=args.repeats)
+    if args.campaign_trials:
+        out.update(campaign_bench(sc, trials_per_core=args.campaign_trials))
+    out.update(
+        browser_figures(
+            sc, out["realtime_factor"], skip=args.no_browser, seconds=args.browser_seconds
+        )
+    )
+    if args.json:
+        print(json.dumps(out))
+    else:
+        for k, v in out.items():
+            print(f"{k:32s} {v}")
+    return EXIT_OK

@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 import jsbsim
+import numpy as np
 
 PACKAGE_DIR = Path(__file__).resolve().parent
 AIRCRAFT_DIR = PACKAGE_DIR / "aircraft"
@@ -63,8 +64,6 @@ class AircraftType:
 
     def takeoff_trim_for(self, cg_mac: float) -> float:
         """Take-off stabilizer setting (pitch-trim-cmd-norm) for a CG, interpolated."""
-        import numpy as np
-
         return float(np.interp(cg_mac, self.takeoff_trim_cg_mac, self.takeoff_trim))
 
     def cg_x_m(self, cg_mac: float) -> float:

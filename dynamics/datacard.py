@@ -17,54 +17,20 @@ from __future__ import annotations
 
 import functools
 import json
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from dynamics.scenario import Scenario, derive, scenario_from_dict
+from dynamics.scenario import Scenario
+from dynamics.scenario_input import derive, scenario_from_dict
+from dynamics.takeoff import TakeoffSim
+from dynamics.takeoff_data import STOP_ALLOWANCE_S, DataCard, book_data
 from dynamics.units import KMH_MPS
-
-STOP_ALLOWANCE_S = 2.0
-"""CS 25.109: distance of 2 s at V1 added to the accelerate-stop distance, s."""
-
-
-@dataclass(frozen=True)
-class DataCard:
-    """The card of one takeoff (speeds CAS m/s, distances from brake release, m)."""
-
-    v1_mps: float
-    vr_mps: float
-    v2_mps: float
-    vmcg_mps: float
-    v1_rule: str
-    tod_m: float | None  # CS 25.113 distance at the card's V1
-    tod_aeo_m: float | None  # 1.15 x all engines to 35 ft
-    tod_oei_m: float | None  # engine out at V1, to 35 ft
-    asd_m: float | None  # CS 25.109 at the card's V1
-    toda_m: float
-    asda_m: float
-    limiting: str
-    braking_decel_mps2: float | None  # mean deceleration of the stop runs
-    feasible: bool
-    # the n_x the card expects on the roll, all engines: (TAS m/s, n_x) pairs up to lift-off
-    nx_profile: tuple[tuple[float, float], ...] = ()
-
-    def as_dict(self) -> dict[str, Any]:
-        """JSON form, rounded."""
-        out: dict[str, Any] = {}
-        for k, v in self.__dict__.items():
-            if k == "nx_profile":
-                continue
-            out[k] = round(v, 3) if isinstance(v, float) else v
-        return out
 
 
 def _fly(sc: Scenario) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     """Fly one card run (ended at 35 ft, or when stopped): its summary and series."""
-    from dynamics.takeoff import TakeoffSim
-
-    sim = TakeoffSim(sc, with_card=False)
+    sim = TakeoffSim(sc, book_data(sc))
     sim.stop_at = "35ft" if not sc.reject.enabled else None
     sim.run()
     return sim.summary(), sim.series

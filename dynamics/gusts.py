@@ -16,7 +16,8 @@ from typing import Literal
 
 import numpy as np
 
-FT_M = 0.3048
+from dynamics.units import FT_M
+
 MIN_AIR_SPEED_MPS = 2.0
 """The air moves past a standing aircraft too: a floor on the speed through the air, m/s."""
 

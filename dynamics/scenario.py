@@ -1,24 +1,56 @@
 """The takeoff scenario: one pydantic model for files, the command line, the browser and the API.
 
-All values are SI (or degrees, hPa, kt-free): the edges convert. Unknown keys are errors.
+All values are SI (or degrees, hPa, kt-free): the edges convert. Unknown keys are errors. The
+model is the one source of every bound and vocabulary of a scenario: the panel, the command
+line's choices and the campaign's clamps read them back (`dynamics.scenario_fields`).
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
-import tomllib
-from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, Literal, get_args
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import (
+    Field,
+    SerializerFunctionWrapHandler,
+    field_validator,
+    model_serializer,
+    model_validator,
+)
+
+from dynamics.catalog import aircraft_type, known_aircraft
+from dynamics.expect import Expect
+from dynamics.strict import Strict
+
+Distribution = Literal["normal", "uniform"]
+"""The kind of a random draw: normal, or uniform of the same standard deviation."""
+Correction = Literal["raw", "printed", "fixed", "energy"]
+"""The corrections of the raw (constant-n_x) prediction (predictors.correction)."""
+CORRECTIONS: tuple[str, ...] = get_args(Correction)
+
+NEUTRAL_COEFFICIENTS: dict[str, dict[str, float]] = {
+    "raw": {},
+    "printed": {"k0": 1.0, "k1": 1.0},
+    "fixed": {"k0": 0.0, "k1": 1.0},
+    "energy": {
+        "l1": -1.2,
+        "l2": 1.2,
+        "beta": 0.05,
+        "delta": 0.06,
+        "delta_t": 0.0,
+        "delta0": 0.06,
+        "e_scale": 50.0,
+        "delta_gear": 0.0,
+        "e_gear": 40.0,
+        "mu": 0.02,
+    },
+}
+"""Each correction's coefficients and their neutral values (the defaults file holds the
+calibrated ones; a scenario's own override both)."""
 
 
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", validate_assignment=True)
-
-
-class Mass(_Strict):
+class Mass(Strict):
     """Gross mass and centre of gravity."""
 
     gross_kg: Annotated[
@@ -32,7 +64,7 @@ class Mass(_Strict):
     ] = 0.35
 
 
-class Airfield(_Strict):
+class Airfield(Strict):
     """Runway, declared distances and surface."""
 
     elevation_m: Annotated[
@@ -91,7 +123,7 @@ class Airfield(_Strict):
         return self
 
 
-class Weather(_Strict):
+class Weather(Strict):
     """Ambient conditions and wind."""
 
     isa_dev_c: Annotated[
@@ -124,12 +156,12 @@ class Weather(_Strict):
             description="standard deviation of the gusts along and across the mean wind, m/s",
         ),
     ] = 0.0
-    gust_dist: Literal["normal", "uniform"] = Field(
+    gust_dist: Distribution = Field(
         default="normal", description="distribution of the gust process's driving noise"
     )
 
 
-class Obstacle(_Strict):
+class Obstacle(Strict):
     """The obstacle ahead: height above the runway-end elevation, distance past the runway end."""
 
     height_m: Annotated[float, Field(ge=0.0, le=300.0, description="obstacle height, m")] = 100.0
@@ -139,7 +171,7 @@ class Obstacle(_Strict):
     ] = 1000.0
 
 
-class Procedure(_Strict):
+class Procedure(Strict):
     """How the crew flies the takeoff (flight-manual style)."""
 
     style: Literal["comfortable", "energetic"] = "comfortable"
@@ -185,7 +217,7 @@ class Procedure(_Strict):
     ] = 2.0
 
 
-class Failure(_Strict):
+class Failure(Strict):
     """Engine failure: engines numbered as pilots count (1 = left, 2 = right); 0 = none."""
 
     engine: Annotated[
@@ -215,7 +247,7 @@ class Failure(_Strict):
         return self
 
 
-class Reject(_Strict):
+class Reject(Strict):
     """Rejected takeoff: triggered by the failure (after a recognition delay) or at a speed."""
 
     enabled: bool = False
@@ -235,14 +267,56 @@ class Reject(_Strict):
         return self
 
 
-class PredictionSettings(_Strict):
+def _coefficient(lo: float, hi: float, text: str) -> Any:
+    return Field(default=None, ge=lo, le=hi, allow_inf_nan=False, description=text)
+
+
+class Coefficients(Strict):
+    """The correction's coefficients; None: the defaults file's, else the neutral value.
+
+    Each range is also the box `python -m app calibrate` searches (predictors.calibration).
+    """
+
+    k0: float | None = _coefficient(
+        0.0, 20.0, "printed / fixed: k0 of k = k1 sqrt(k0 V/V2) / k1 sqrt(k0 + V/V2)"
+    )
+    k1: float | None = _coefficient(0.1, 5.0, "printed / fixed: the factor k1")
+    l1: float | None = _coefficient(-3.0, 1.0, "energy: thrust lapse, linear in Mach")
+    l2: float | None = _coefficient(-3.0, 5.0, "energy: thrust lapse, quadratic in Mach")
+    beta: float | None = _coefficient(-0.5, 0.5, "energy: drag minus lift relief over (V/V2)^2")
+    delta: float | None = _coefficient(-0.2, 0.3, "energy: settled airborne drop of n_x")
+    delta_t: float | None = _coefficient(
+        -0.3, 0.3, "energy: thrust lapse to the climb, per unit T0/W"
+    )
+    delta0: float | None = _coefficient(0.0, 0.2, "energy: airborne drop of n_x just after VR")
+    e_scale: float | None = _coefficient(
+        1.0, 300.0, "energy: energy over which the drop settles, m"
+    )
+    delta_gear: float | None = _coefficient(0.0, 0.05, "energy: n_x regained when the gear is up")
+    e_gear: float | None = _coefficient(
+        0.0, 150.0, "energy: energy past VR where the gear comes up, m"
+    )
+    mu: float | None = _coefficient(0.0, 0.05, "energy: rolling friction")
+
+    @model_serializer(mode="wrap")
+    def _given_only(self, handler: SerializerFunctionWrapHandler) -> dict[str, Any]:
+        # a table dumps what was set: files, hashes and the schema's examples stay as written
+        return {k: v for k, v in handler(self).items() if v is not None}
+
+    def given(self) -> dict[str, float]:
+        """The coefficients set, by name."""
+        return {k: v for k, v in self.model_dump().items() if v is not None}
+
+
+class PredictionSettings(Strict):
     """The takeoff monitor: correction, filter, event persistence, accelerometer."""
 
-    correction: Literal["raw", "printed", "fixed", "energy"] | None = Field(
+    correction: Correction | None = Field(
         default=None, description="correction of the raw prediction (None: the defaults file)"
     )
-    coefficients: dict[str, float] = Field(
-        default_factory=dict, description="correction coefficients; override the defaults file"
+    coefficients: Coefficients = Field(
+        default_factory=lambda: Coefficients(),
+        description="correction coefficients; override the defaults file",
     )
     filter_tau_s: Annotated[
         float, Field(ge=0.0, le=5.0, description="n_x low-pass time constant, s")
@@ -259,13 +333,13 @@ class PredictionSettings(_Strict):
         float | None,
         Field(ge=0.0, le=50.0, description="accelerometer white noise sigma per sample, mg"),
     ] = None
-    sensor_dist: Literal["normal", "uniform"] = Field(
+    sensor_dist: Distribution = Field(
         default="normal",
         description="distribution of the accelerometer's bias and noise draws (same sigma)",
     )
 
 
-class Engines(_Strict):
+class Engines(Strict):
     """The engines as installed on this aircraft, against the model's rating."""
 
     thrust_factor: Annotated[
@@ -278,7 +352,7 @@ class Engines(_Strict):
     ] = 1.0
 
 
-class EnergyControl(_Strict):
+class EnergyControl(Strict):
     """The airborne segment's energy control system (gains: None = the stand's defaults)."""
 
     enabled: bool = True
@@ -307,7 +381,7 @@ class EnergyControl(_Strict):
     ] = None
 
 
-class Sim(_Strict):
+class Sim(Strict):
     """Simulation settings."""
 
     dt_s: Annotated[
@@ -338,14 +412,14 @@ class Sim(_Strict):
     ] = 0.0
 
 
-class RandomFactor(_Strict):
+class RandomFactor(Strict):
     """One random factor of a statistical campaign: its level (one standard deviation) and kind."""
 
     sigma: Annotated[float, Field(ge=0.0, le=1000.0, description="one standard deviation")]
-    kind: Literal["normal", "uniform"] = "normal"
+    kind: Distribution = "normal"
 
 
-class RandomTable(_Strict):
+class RandomTable(Strict):
     """Random factors of a campaign beyond mass and CG (units in the names; None: not drawn)."""
 
     temperature_c: RandomFactor | None = None
@@ -376,107 +450,7 @@ class RandomTable(_Strict):
         return self
 
 
-class Bound(_Strict):
-    """Accepted range of one summary figure, inclusive: min, max or both (SI, as the figure)."""
-
-    min: Annotated[float | None, Field(allow_inf_nan=False, description="lowest accepted")] = None
-    max: Annotated[float | None, Field(allow_inf_nan=False, description="highest accepted")] = None
-
-    @model_validator(mode="before")
-    @classmethod
-    def _known_keys(cls, data: Any) -> Any:
-        if isinstance(data, dict) and (unknown := sorted(set(data) - {"min", "max"})):
-            raise ValueError(
-                f"unknown key {', '.join(map(repr, unknown))} (allowed keys here: min, max)"
-            )
-        return data
-
-    @model_validator(mode="after")
-    def _ordered(self) -> Bound:
-        if self.min is None and self.max is None:
-            raise ValueError("a bound needs min, max or both (allowed keys here: min, max)")
-        if self.min is not None and self.max is not None and self.min > self.max:
-            raise ValueError(f"min {self.min:g} is above max {self.max:g} (allowed: min <= max)")
-        return self
-
-
-class Expect(_Strict):
-    """What `python -m app check` requires of the run's summary: its outcome, flags and bounds
-    on its figures (a bound on a figure that comes out null fails). Not part of the run."""
-
-    outcome: (
-        Literal[
-            "cleared",
-            "obstacle_strike",
-            "overrun",
-            "rejected_stopped",
-            "rejected_overrun",
-            "diverged",
-            "runway_excursion",
-            "timeout",
-        ]
-        | None
-    ) = None
-    over_mtow: bool | None = None
-    tail_strike: bool | None = None
-    possible_from_start: bool | None = None
-    truth_possible_from_start: bool | None = None
-    truth_possible: bool | None = None
-    tvv_scored: bool | None = None
-    mass_kg: Bound | None = None
-    cg_mac: Bound | None = None
-    flaps_deg: Bound | None = None
-    thrust_fraction: Bound | None = None
-    vsr_mps: Bound | None = None
-    v1_mps: Bound | None = None
-    vr_mps: Bound | None = None
-    v2_mps: Bound | None = None
-    v2_true_mps: Bound | None = None
-    vmcg_mps: Bound | None = None
-    x_v1_m: Bound | None = None
-    x_vr_m: Bound | None = None
-    x_liftoff_m: Bound | None = None
-    v_liftoff_mps: Bound | None = None
-    x_35ft_m: Bound | None = None
-    x_obstacle_m: Bound | None = None
-    obstacle_clearance_m: Bound | None = None
-    e_req_m: Bound | None = None
-    x_energy_m: Bound | None = None
-    min_speed_after_liftoff_mps: Bound | None = None
-    min_speed_after_35ft_mps: Bound | None = None
-    max_lateral_deviation_ground_m: Bound | None = None
-    headwind_mps: Bound | None = None
-    crosswind_mps: Bound | None = None
-    isa_dev_c: Bound | None = None
-    sim_time_s: Bound | None = None
-    steps: Bound | None = None
-    x_tvv_m: Bound | None = None
-    x_dp_true_m: Bound | None = None
-    tvv_error_m: Bound | None = None
-    lead_m: Bound | None = None
-    lead_true_m: Bound | None = None
-    runway_reserve_m: Bound | None = None
-    d_v1_error_at_tvv_m: Bound | None = None
-    d_vr_error_at_tvv_m: Bound | None = None
-    d_v1_error_rms_m: Bound | None = None
-    d_vr_error_rms_m: Bound | None = None
-    x_dp_error_rms_m: Bound | None = None
-    first_nogo_x_m: Bound | None = None
-    first_nogo_t_s: Bound | None = None
-    stop_margin_at_v1_m: Bound | None = None
-
-    @model_validator(mode="before")
-    @classmethod
-    def _known_keys(cls, data: Any) -> Any:
-        if isinstance(data, dict) and (unknown := sorted(set(data) - set(cls.model_fields))):
-            raise ValueError(
-                f"unknown key {', '.join(map(repr, unknown))} "
-                f"(allowed keys here: {', '.join(cls.model_fields)})"
-            )
-        return data
-
-
-class Scenario(_Strict):
+class Scenario(Strict):
     """A complete takeoff scenario."""
 
     name: Annotated[str, Field(min_length=1, max_length=80)] = "default"
@@ -508,8 +482,6 @@ class Scenario(_Strict):
     @field_validator("aircraft")
     @classmethod
     def _aircraft_known(cls, v: str) -> str:
-        from dynamics.catalog import known_aircraft
-
         names = known_aircraft()
         if v not in names:
             raise ValueError(f"unknown aircraft; allowed: {', '.join(sorted(names))}")
@@ -517,7 +489,7 @@ class Scenario(_Strict):
 
     @model_validator(mode="after")
     def _type_limits(self) -> Scenario:
-        problems = type_problems(self.model_dump())
+        problems = type_problems(self.model_dump()) + coefficient_problems(self.prediction)
         if problems:
             raise ValueError("\n".join(problems))
         return self
@@ -531,8 +503,6 @@ class Scenario(_Strict):
 
 def type_problems(data: dict[str, Any]) -> list[str]:
     """Checks that depend on the aircraft type (mass range, engine count) on a raw scenario dict."""
-    from dynamics.catalog import aircraft_type, known_aircraft
-
     name = data.get("aircraft", "tu204")
     name = str(name) if isinstance(name, int) and not isinstance(name, bool) else name
     if not isinstance(name, str) or name not in known_aircraft():
@@ -556,157 +526,15 @@ def type_problems(data: dict[str, Any]) -> list[str]:
     return out
 
 
-class ScenarioError(Exception):
-    """Bad scenario input; carries one message per problem."""
-
-    def __init__(self, problems: list[str]) -> None:
-        super().__init__("\n".join(problems))
-        self.problems = problems
-
-
-def _fmt_loc(loc: tuple[Any, ...]) -> str:
-    return ".".join(str(p) for p in loc) if loc else "(scenario)"
-
-
-def field_range(
-    loc: tuple[Any, ...], root: type[BaseModel] | None = None
-) -> tuple[Any, Any] | None:
-    """The (low, high) bounds declared on a scenario field, or None."""
-    cls: Any = root or Scenario
-    info = None
-    for part in loc:
-        fields = getattr(cls, "model_fields", None)
-        if not fields or part not in fields:
-            return None
-        info = fields[part]
-        cls = info.annotation
-    if info is None:
-        return None
-    lo = hi = None
-    for m in info.metadata:
-        if hasattr(m, "ge"):
-            lo = m.ge
-        elif hasattr(m, "gt"):
-            lo = f">{m.gt}"
-        if hasattr(m, "le"):
-            hi = m.le
-        elif hasattr(m, "lt"):
-            hi = f"<{m.lt}"
-    return (lo, hi) if lo is not None or hi is not None else None
-
-
-def _allowed_keys(loc: tuple[Any, ...]) -> list[str]:
-    cls: Any = Scenario
-    for part in loc[:-1]:
-        fields = getattr(cls, "model_fields", None)
-        if not fields or part not in fields:
-            return []
-        cls = fields[part].annotation
-    return list(getattr(cls, "model_fields", {}))
-
-
-def format_validation_error(err: ValidationError) -> list[str]:
-    """One human message per problem: the field, the value given, what is allowed."""
-    out: list[str] = []
-    for e in err.errors():
-        loc = _fmt_loc(tuple(e["loc"]))
-        given = e.get("input")
-        msg = e["msg"].removeprefix("Value error, ")
-        allowed = ""
-        if e["type"] == "extra_forbidden":
-            msg = "unknown key"
-            keys = _allowed_keys(tuple(e["loc"]))
-            allowed = f" (allowed keys here: {', '.join(keys)})" if keys else ""
-        elif not e["loc"] and e["type"] == "value_error":
-            # a scenario-level check: its message already names field, value and range
-            out.extend(m for m in msg.split("\n") if m)
-            continue
-        else:
-            rng = field_range(tuple(e["loc"]))
-            if rng is not None:
-                allowed = f" (allowed: {rng[0]} to {rng[1]})"
-        if isinstance(given, dict):  # a check of a whole table: its message names the fields
-            out.append(f"{loc}: {msg}{allowed}")
-        else:
-            out.append(f"{loc}: {msg}; given {given!r}{allowed}")
-    return out
-
-
-def _set_dotted(data: dict[str, Any], key: str, value: Any) -> None:
-    parts = key.split(".")
-    cur = data
-    for p in parts[:-1]:
-        nxt = cur.setdefault(p, {})
-        if not isinstance(nxt, dict):
-            raise ScenarioError([f"{key}: {p} is not a table"])
-        cur = nxt
-    cur[parts[-1]] = value
-
-
-def parse_set_value(text: str) -> Any:
-    """Parse a --set value: TOML scalar syntax (numbers, true/false, quoted strings), else a bare string."""
-    try:
-        return tomllib.loads(f"v = {text}")["v"]
-    except tomllib.TOMLDecodeError:
-        return text
-
-
-def apply_overrides(data: dict[str, Any], overrides: list[str]) -> dict[str, Any]:
-    """Apply KEY=VALUE dotted overrides to a raw scenario dict (in place, returned)."""
-    problems = []
-    for item in overrides:
-        if "=" not in item:
-            problems.append(f"--set {item!r}: expected KEY=VALUE")
-            continue
-        key, text = item.split("=", 1)
-        key = key.strip()
-        if not key:
-            problems.append(f"--set {item!r}: empty key")
-            continue
-        try:
-            _set_dotted(data, key, parse_set_value(text.strip()))
-        except ScenarioError as exc:
-            problems.extend(exc.problems)
-    if problems:
-        raise ScenarioError(problems)
-    return data
-
-
-def derive(sc: Scenario, changes: dict[str, Any]) -> Scenario:
-    """A validated copy of a scenario with dotted-key changes, e.g. {"failure.engine": 1}."""
-    data = sc.model_dump(mode="python")
-    for k, v in changes.items():
-        _set_dotted(data, k, v)
-    return scenario_from_dict(data)
-
-
-def scenario_from_dict(data: dict[str, Any]) -> Scenario:
-    """Validate a raw dict into a Scenario, raising ScenarioError with one message per problem."""
-    try:
-        return Scenario.model_validate(data)
-    except ValidationError as err:
-        problems = format_validation_error(err)
-        # the type checks run only on a valid model: add theirs so all problems show at once
-        named = {q.split(":", 1)[0] for q in problems}
-        problems.extend(q for q in type_problems(data) if q.split(":", 1)[0] not in named)
-        raise ScenarioError(problems) from None
-
-
-def load_scenario_dict(path: Path) -> dict[str, Any]:
-    """Read a TOML scenario file into a raw dict, raising ScenarioError when unreadable or not TOML."""
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ScenarioError([f"{path}: cannot read: {exc.strerror}"]) from None
-    except UnicodeDecodeError:
-        raise ScenarioError([f"{path}: not a UTF-8 text file"]) from None
-    try:
-        return tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError([f"{path}: not valid TOML: {exc}"]) from None
-
-
-def load_scenario(path: Path, overrides: list[str] | None = None) -> Scenario:
-    """Load, override and validate a scenario file."""
-    data = load_scenario_dict(path)
-    return scenario_from_dict(apply_overrides(data, overrides or []))
+def coefficient_problems(p: PredictionSettings) -> list[str]:
+    """Coefficients set that are not the correction's (checked once the correction is known:
+    a scenario that leaves it to the defaults file is checked when they are applied)."""
+    if p.correction is None:
+        return []
+    allowed = NEUTRAL_COEFFICIENTS[p.correction]
+    return [
+        f"prediction.coefficients.{k}: not a coefficient of the {p.correction!r} correction; "
+        f"given {v!r} (allowed: {', '.join(allowed) or 'none'})"
+        for k, v in p.coefficients.given().items()
+        if k not in allowed
+    ]

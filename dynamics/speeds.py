@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 from dynamics.atmosphere import RHO0_KGM3, cas_from_eas_mps
 from dynamics.catalog import AircraftType, aircraft_type
+from dynamics.model import FlightModel, new_fdm
 from dynamics.units import FT_M, G0_MPS2, KT_MPS, LBF_N, PSF_PA
 
 V1_BELOW_VR_KT = 5.0
@@ -31,8 +32,6 @@ def clmax(name: str, flaps_deg: float, cg_mac: float = 0.35) -> tuple[float, flo
     the CG is found (the moment is linear in elevator: two probes), and the lift taken there:
     a 1-g stall is a trimmed one, and a forward CG, with more tail download, stalls higher.
     """
-    from dynamics.model import FlightModel
-
     at = aircraft_type(name)
     m = FlightModel(at, 1.0 / 120.0)
     m.set_mass_cg(0.5 * (at.min_takeoff_mass_kg + at.mtow_kg), cg_mac)
@@ -74,8 +73,6 @@ def clmax(name: str, flaps_deg: float, cg_mac: float = 0.35) -> tuple[float, flo
 @functools.cache
 def wing_area_m2(name: str) -> float:
     """Reference wing area of a type, m^2."""
-    from dynamics.model import new_fdm
-
     fdm = new_fdm(aircraft_type(name), 1.0 / 120.0)
     return float(fdm["metrics/Sw-sqft"]) * FT_M**2
 

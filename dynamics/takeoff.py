@@ -1,7 +1,9 @@
-"""One takeoff: scenario in, time series and summary out. The one simulation loop of the stand.
+"""One takeoff: scenario and takeoff data in, time series and summary out. The one simulation
+loop of the stand.
 
 The same object runs headless (`python -m app run`), in tests, in campaign workers and behind
-the browser, which calls `advance()` in slices and reads `series`/`state` as it goes.
+the browser, which calls `advance()` in slices and reads `series`/`state` as it goes. Its
+takeoff data (speeds, thrust, the data card) are given to it (`dynamics.preflight`).
 """
 
 from __future__ import annotations
@@ -15,16 +17,19 @@ import numpy as np
 
 from dynamics.atmosphere import tas_from_cas_mps
 from dynamics.catalog import aircraft_type
-from dynamics.datacard import DataCard, data_card
 from dynamics.energy_control import ClimbProfile, EnergyController, EnergyGains
+from dynamics.energy_height import energy_height_m, required_energy_m
 from dynamics.environment import Environment
 from dynamics.gusts import GustProcess
 from dynamics.model import FlightModel, State
-from dynamics.performance import lever_for_thrust_fraction, reduced_thrust_fraction, static_thrust_n
-from dynamics.pilot import MANUAL_RELEASE_LEVER, Phase, Pilot, PilotSettings, climb_speed_mps
-from dynamics.scenario import Scenario, derive
-from dynamics.speeds import VSpeeds, clmax, takeoff_speeds
-from dynamics.units import FT_M, G0_MPS2, KMH_MPS, KT_MPS
+from dynamics.pilot import Phase, Pilot, PilotSettings, climb_speed_mps
+from dynamics.recording import SERIES_COLUMNS, Event, EventLog, state_row
+from dynamics.scenario import Scenario
+from dynamics.speeds import clmax
+from dynamics.takeoff_data import TakeoffData, flaps_deg
+from dynamics.thrust import lever_for_thrust_fraction
+from dynamics.trainee import TraineeControls
+from dynamics.units import FT_M, KMH_MPS, KT_MPS
 
 ENERGY_GAIN_NAMES = ("kh", "kv", "k_tp", "k_ti", "k_ep_deg", "k_ei_deg", "capture_lead_s")
 """The energy control gains a scenario (or the defaults file) may set."""
@@ -35,86 +40,20 @@ RUNWAY_HALF_WIDTH_M = 22.5
 SETTLE_TIME_S = 2.0
 """Time on the brakes at idle before the takeoff starts (gear settles), s."""
 
-OUTCOMES = (
-    "cleared",
-    "obstacle_strike",
-    "overrun",
-    "rejected_stopped",
-    "rejected_overrun",
-    "diverged",
-    "runway_excursion",
-    "timeout",
-)
-
-SERIES_COLUMNS = (
-    "t_s",
-    "x_m",
-    "y_m",
-    "h_cg_m",
-    "h_low_m",
-    "tas_mps",
-    "cas_mps",
-    "gs_mps",
-    "climb_mps",
-    "energy_height_m",
-    "nx",
-    "nx_pilot_body",
-    "theta_deg",
-    "phi_deg",
-    "psi_err_deg",
-    "alpha_deg",
-    "nz",
-    "thrust_total_n",
-    "drag_n",
-    "lift_n",
-    "lever",
-    "elevator_cmd",
-    "rudder_cmd",
-    "steer_cmd",
-    "brake_cmd",
-    "pitch_trim_cmd",
-    "wow_main",
-    "gear_pos",
-    "phase",
-)
-PHASE_CODES = {p: i for i, p in enumerate(Phase)}
-
-
-@dataclass
-class Event:
-    """Something that happened during the run, with its time and runway coordinate."""
-
-    name: str
-    t_s: float
-    x_m: float
-    cas_mps: float
-    h_low_m: float
-
-    def as_dict(self) -> dict[str, float | str]:
-        """JSON form."""
-        return {
-            "name": self.name,
-            "t_s": round(self.t_s, 4),
-            "x_m": round(self.x_m, 3),
-            "cas_mps": round(self.cas_mps, 3),
-            "h_m": round(self.h_low_m, 3),
-        }
-
 
 class TakeoffSim:
     """A takeoff in progress. Build it, call advance() until done, then summary()."""
 
-    def __init__(self, sc: Scenario, with_card: bool = True) -> None:
+    def __init__(self, sc: Scenario, data: TakeoffData) -> None:
         self.sc = sc
+        self.data = data
         self.stop_at: str | None = None  # "35ft": end the run there (data-card runs)
         self.at = aircraft_type(sc.aircraft)
         at = self.at
         self.env = Environment.from_scenario(sc)
         self.dt_s = sc.sim.dt_s
         self.model = FlightModel(at, self.dt_s)
-        self.flaps_deg = (
-            sc.procedure.flaps_deg if sc.procedure.flaps_deg is not None else at.takeoff_flaps_deg
-        )
+        self.flaps_deg = flaps_deg(sc, at)
         self.model.set_mass_cg(sc.mass.gross_kg, sc.mass.cg_mac)
         e = self.env
         # ambient first (the IC is computed in it), again after run_ic, which resets the wind
@@ -138,17 +77,9 @@ class TakeoffSim:
             if w.gust_mps > 0.0
             else None
         )
-        self.speeds = self._speeds()
-        self.card: DataCard | None = None
-        p = sc.procedure
-        if with_card and p.v1_kmh is None and p.v1_rule == "balanced":
-            m_for = p.speeds_for_mass_kg or sc.mass.gross_kg
-            card_sc = sc if m_for == sc.mass.gross_kg else derive(sc, {"mass.gross_kg": m_for})
-            self.card = data_card(
-                card_sc, self.speeds.vr_mps, self.speeds.v2_mps, self.speeds.vmcg_mps
-            )
-            self.speeds = VSpeeds(**{**self.speeds.__dict__, "v1_mps": self.card.v1_mps})
-        self.thrust_fraction = self._thrust_fraction()
+        self.speeds = data.speeds
+        self.card = data.card
+        self.thrust_fraction = data.thrust_fraction
         contacts = self.model.contacts
         noses = [contacts[i] for i in self.model.i_nose]
         mains = [contacts[i] for i in self.model.i_main]
@@ -186,22 +117,16 @@ class TakeoffSim:
         self.x_asda_m = sc.airfield.asda_eff_m
         self.x_obs_m = self.x_end_m + sc.obstacle.distance_m
         self.h_obs_m = sc.obstacle.height_m
-        # the truth judges against the V2 of the mass flown, whatever the card says (wrong
-        # takeoff data: the card's speeds are those of another mass)
-        if sc.procedure.speeds_for_mass_kg and sc.procedure.v2_kmh is None:
-            true_v2 = takeoff_speeds(
-                at, sc.mass.gross_kg, self.flaps_deg, e.p_pa, e.t_k, sc.mass.cg_mac
-            ).v2_mps
-        else:
-            true_v2 = self.speeds.v2_mps
-        self.v2_true_mps = true_v2
-        self.v2_tas_mps = tas_from_cas_mps(true_v2, e.p_pa, e.t_k)
+        # the truth judges against the V2 of the mass flown (data.v2_true_mps)
+        self.v2_true_mps = data.v2_true_mps
+        self.v2_tas_mps = tas_from_cas_mps(data.v2_true_mps, e.p_pa, e.t_k)
         self._vr_kts = self.speeds.vr_mps / KT_MPS
-        self.e_req_m = self.h_obs_m + self.v2_tas_mps**2 / (2.0 * G0_MPS2)
+        self.e_req_m = required_energy_m(self.h_obs_m, self.v2_tas_mps)
         # bookkeeping
         self._rows: list[tuple[float, ...]] = []
         self._series_cache: tuple[int, dict[str, np.ndarray]] | None = None
-        self.events: list[Event] = []
+        self.log = EventLog()
+        self.events: list[Event] = self.log.events
         self.steps = 0
         self.outcome: str | None = None
         self.outcome_reason = ""
@@ -210,9 +135,7 @@ class TakeoffSim:
         self._k = 0
         self._failed = False
         self._t_fail_s: float | None = None
-        self._seen: set[str] = set()
         self._spooldown: int | None = None
-        self._prev: State | None = None
         self._airborne_once = False
         self.obstacle_clearance_m: float | None = None
         self.x_energy_m: float | None = None
@@ -221,7 +144,7 @@ class TakeoffSim:
         self.max_abs_y_ground_m = 0.0
         self.tail_strike = False
         self.wall_time_s = 0.0
-        self._orders: list[str] = []  # trainee orders for the next control step
+        self.trainee = TraineeControls(self.pilot)
         self._settle()
 
     # --- set-up helpers -----------------------------------------------------------------------
@@ -249,34 +172,6 @@ class TakeoffSim:
         self.pilot.energy_every = ecs.rate_every
         self.pilot.nan_every_s = ecs.nan_every_s
 
-    def _speeds(self) -> VSpeeds:
-        sc = self.sc
-        m_for = sc.procedure.speeds_for_mass_kg or sc.mass.gross_kg
-        vs = takeoff_speeds(
-            self.at, m_for, self.flaps_deg, self.env.p_pa, self.env.t_k, sc.mass.cg_mac
-        )
-        p = sc.procedure
-        over = {
-            "v1_mps": p.v1_kmh * KMH_MPS if p.v1_kmh else vs.v1_mps,
-            "vr_mps": p.vr_kmh * KMH_MPS if p.vr_kmh else vs.vr_mps,
-            "v2_mps": p.v2_kmh * KMH_MPS if p.v2_kmh else vs.v2_mps,
-        }
-        return VSpeeds(**{**vs.__dict__, **over})
-
-    def _thrust_fraction(self) -> float:
-        sc = self.sc
-        if sc.procedure.style == "energetic":
-            return 1.0
-        if sc.procedure.reduced_thrust is not None:
-            return sc.procedure.reduced_thrust
-        t0 = static_thrust_n(
-            self.at.name, sc.airfield.elevation_m, self.env.isa_dev_c, self.env.qnh_pa
-        )
-        vlof_tas = tas_from_cas_mps(1.08 * self.speeds.vr_mps, self.env.p_pa, self.env.t_k)
-        return reduced_thrust_fraction(
-            sc.mass.gross_kg, t0, vlof_tas, sc.airfield.toda_eff_m, self.env.rolling_mu
-        )
-
     def _settle(self) -> None:
         m = self.model
         n = int(SETTLE_TIME_S / self.dt_s)
@@ -286,73 +181,18 @@ class TakeoffSim:
         m.mark_datum()
         st = m.state()
         self.t0_s = st.t_s
+        self.log.t0_s = st.t_s
         self.idle_n2_pct = st.n2_pct
 
     # --- running ------------------------------------------------------------------------------
-    def _event(self, name: str, st: State, once: bool = True, frac: float = 1.0) -> None:
-        """Log an event; frac in [0, 1] places it between the previous sample and this one."""
-        if once and name in self._seen:
-            return
-        self._seen.add(name)
-        pr = self._prev if self._prev is not None else st
-        f = min(1.0, max(0.0, frac))
-        lerp = lambda a, b: a + (b - a) * f  # noqa: E731
-        self.events.append(
-            Event(
-                name,
-                lerp(pr.t_s, st.t_s) - self.t0_s,
-                lerp(pr.x_m, st.x_m),
-                lerp(pr.cas_mps, st.cas_mps),
-                lerp(pr.h_low_m, st.h_low_m),
-            )
-        )
-
-    def _crossing(
-        self, name: str, st: State, value: float, prev_value: float, level: float
-    ) -> None:
-        """Log the event where a rising quantity crosses a level (interpolated)."""
-        if name in self._seen or value < level:
-            return
-        d = value - prev_value
-        self._event(
-            name, st, frac=(level - prev_value) / d if d > 0 and prev_value < level else 1.0
-        )
-
     def _record(
         self, st: State, lever: float, cmd_el: float, cmd_rud: float, cmd_steer: float, brake: float
     ) -> None:
-        deg = 57.29577951308232
+        p = self.pilot
+        trim = p.trim if p.trim is not None else 0.0
         self._rows.append(
-            (
-                st.t_s - self.t0_s,
-                st.x_m,
-                st.y_m,
-                st.h_cg_m,
-                st.h_low_m,
-                st.tas_mps,
-                st.cas_mps,
-                st.gs_mps,
-                st.climb_mps,
-                st.h_cg_m + st.tas_mps * st.tas_mps / (2.0 * G0_MPS2),
-                st.nx,
-                st.nx_pilot,
-                st.theta_rad * deg,
-                st.phi_rad * deg,
-                st.psi_err_rad * deg,
-                st.alpha_rad * deg,
-                st.nz,
-                sum(st.thrust_n),
-                st.drag_n,
-                st.lift_n,
-                lever,
-                cmd_el,
-                cmd_rud,
-                cmd_steer,
-                brake,
-                self.pilot.trim if self.pilot.trim is not None else 0.0,
-                1.0 if st.wow_main else 0.0,
-                st.gear_pos,
-                float(PHASE_CODES[self.pilot.phase]),
+            state_row(
+                st, st.t_s - self.t0_s, lever, cmd_el, cmd_rud, cmd_steer, brake, trim, p.phase
             )
         )
 
@@ -411,7 +251,7 @@ class TakeoffSim:
         else:
             self._spooldown = idx
         self._t_fail_s = self.state.t_s
-        self._event("engine_failure", self.state)
+        self.log.log("engine_failure", self.state)
         r = self.sc.reject
         if (
             r.enabled
@@ -445,58 +285,18 @@ class TakeoffSim:
     def trainee_throttle(self, fraction: float) -> None:
         """The trainee's throttle lever, fraction 0..1 of takeoff thrust (clipped); manual mode."""
         self._need_manual("trainee_throttle")
-        f = float(fraction)
-        if not math.isfinite(f):
-            raise ValueError(f"trainee_throttle: {fraction!r} is not a number in 0..1")
-        self.pilot.manual_lever = min(1.0, max(0.0, f))
+        self.trainee.throttle(fraction)
 
     def trainee_rotate(self) -> bool:
         """The trainee rotates, at the next control step; manual mode. True if taken (on the
         roll, no reject ordered, not yet rotating); otherwise ignored."""
         self._need_manual("trainee_rotate")
-        p = self.pilot
-        ok = (
-            not self.done
-            and "rotate" not in self._orders
-            and p.phase == Phase.ROLL
-            and p.reject_at_s is None
-            and p.rotate_at_s is None
-        )
-        if ok:
-            self._orders.append("rotate")
-        return ok
+        return self.trainee.rotate(not self.done)
 
     def trainee_reject(self) -> bool:
         """The trainee rejects the takeoff, at the next control step. True if taken (run
         started, still on the ground, no reject ordered); otherwise ignored."""
-        p = self.pilot
-        ok = (
-            not self.done
-            and self.state is not None
-            and "reject" not in self._orders
-            and not self._airborne_once
-            and p.phase in (Phase.HOLD, Phase.ROLL, Phase.ROTATE)
-            and p.reject_at_s is None
-        )
-        if ok:
-            self._orders.append("reject")
-        return ok
-
-    def _trainee_step(self, st: State) -> None:
-        """Hand the trainee's orders to the automation and log them at this state."""
-        p = self.pilot
-        if (
-            p.manual
-            and p.manual_lever >= MANUAL_RELEASE_LEVER
-            and "trainee_throttle" not in self._seen
-        ):
-            self._event("trainee_throttle", st)
-        for order in self._orders:
-            if order == "rotate" and p.order_rotate(st.t_s):
-                self._event("trainee_rotate", st)
-            elif order == "reject" and p.order_reject(st.t_s):
-                self._event("trainee_reject", st)
-        self._orders.clear()
+        return self.trainee.reject(not self.done and self.state is not None, self._airborne_once)
 
     def _check(self, st: State) -> None:
         sc = self.sc
@@ -522,20 +322,20 @@ class TakeoffSim:
             p.order_reject(st.t_s)
         on_ground = st.wow_main or st.wow_nose
         if p.phase != Phase.HOLD:
-            self._event("brake_release", st)
-        pv = self._prev if self._prev is not None else st
+            self.log.log("brake_release", st)
+        pv = self.log.prev if self.log.prev is not None else st
         if p.phase != Phase.HOLD:
-            self._crossing("v1", st, st.cas_mps, pv.cas_mps, self.speeds.v1_mps)
-            self._crossing("vr", st, st.cas_mps, pv.cas_mps, self.speeds.vr_mps)
+            self.log.crossing("v1", st, st.cas_mps, pv.cas_mps, self.speeds.v1_mps)
+            self.log.crossing("vr", st, st.cas_mps, pv.cas_mps, self.speeds.vr_mps)
         if p.thrust_set:
-            self._event("thrust_set", st)
+            self.log.log("thrust_set", st)
         if p.phase == Phase.REJECT:
-            self._event("reject", st)
+            self.log.log("reject", st)
         if not p.gear_down:
-            self._event("gear_up", st)
+            self.log.log("gear_up", st)
         if st.wow_tail:
             self.tail_strike = True
-            self._event("tail_strike", st)
+            self.log.log("tail_strike", st)
         if on_ground and not self._airborne_once:
             self.max_abs_y_ground_m = max(self.max_abs_y_ground_m, abs(st.y_m))
             if abs(st.y_m) > RUNWAY_HALF_WIDTH_M:
@@ -543,29 +343,29 @@ class TakeoffSim:
                 return
         if not on_ground and p.phase in (Phase.ROTATE, Phase.AIRBORNE) and not self._airborne_once:
             self._airborne_once = True
-            self._event("liftoff", st)
+            self.log.log("liftoff", st)
         if self._airborne_once:
             v = st.cas_mps
             self.min_speed_after_liftoff_mps = min(self.min_speed_after_liftoff_mps or v, v)
-            self._crossing("35ft", st, st.h_low_m, pv.h_low_m, SCREEN_HEIGHT_M)
-            if "35ft" in self._seen:
+            self.log.crossing("35ft", st, st.h_low_m, pv.h_low_m, SCREEN_HEIGHT_M)
+            if "35ft" in self.log.seen:
                 self.min_speed_after_35ft_mps = min(self.min_speed_after_35ft_mps or v, v)
                 if self.stop_at == "35ft":
                     self._finish("cleared", "data-card run: stopped at 35 ft")
                     return
-            if st.wow_main and "35ft" in self._seen:
+            if st.wow_main and "35ft" in self.log.seen:
                 self._finish("diverged", "settled back onto the ground after 35 ft")
                 return
         # energy point (truth)
         if self.x_energy_m is None and p.phase != Phase.HOLD:
-            e = st.h_cg_m + st.tas_mps**2 / (2.0 * G0_MPS2)
+            e = energy_height_m(st.h_cg_m, st.tas_mps)
             if e >= self.e_req_m:
-                e_prev = pv.h_cg_m + pv.tas_mps**2 / (2.0 * G0_MPS2)
-                self._crossing("energy_reached", st, e, e_prev, self.e_req_m)
-                self.x_energy_m = self.events[-1].x_m
+                e_prev = energy_height_m(pv.h_cg_m, pv.tas_mps)
+                self.log.crossing("energy_reached", st, e, e_prev, self.e_req_m)
+                self.x_energy_m = self.log.events[-1].x_m
         # ground outcomes
         if p.phase == Phase.STOPPED:
-            self._event("stopped", st)
+            self.log.log("stopped", st)
             self._finish(
                 "rejected_stopped" if st.x_m <= self.x_asda_m else "rejected_overrun",
                 f"stopped at x={st.x_m:.0f} m (ASDA end {self.x_asda_m:.0f} m)",
@@ -588,8 +388,8 @@ class TakeoffSim:
             return
         # obstacle
         if st.x_m >= self.x_obs_m and self.obstacle_clearance_m is None:
-            self._crossing("obstacle", st, st.x_m, pv.x_m, self.x_obs_m)
-            self.obstacle_clearance_m = self.events[-1].h_low_m - self.h_obs_m
+            self.log.crossing("obstacle", st, st.x_m, pv.x_m, self.x_obs_m)
+            self.obstacle_clearance_m = self.log.events[-1].h_low_m - self.h_obs_m
             if self.obstacle_clearance_m < 0.0:
                 self._finish(
                     "obstacle_strike", f"{-self.obstacle_clearance_m:.1f} m below the obstacle top"
@@ -631,18 +431,18 @@ class TakeoffSim:
             st = m.state()
             self.state = st
             self._check(st)
-            self._prev = st
+            self.log.prev = st
             if self.done:
                 break
-            if p.manual or self._orders:
-                self._trainee_step(st)
+            if p.manual or self.trainee.orders:
+                self.trainee.hand_over(st, self.log)
             cmd = p.update(st)
             if self.gust is not None:
                 self.model.set_gust(
                     *self.gust.step(self.dt_s * every, st.tas_mps, max(0.0, st.h_low_m))
                 )
-            if "rotate" not in self._seen and p.phase in (Phase.ROTATE, Phase.AIRBORNE):
-                self._event("rotate", st)
+            if "rotate" not in self.log.seen and p.phase in (Phase.ROTATE, Phase.AIRBORNE):
+                self.log.log("rotate", st)
             m.command(
                 tuple(cmd.throttle),
                 cmd.elevator,
@@ -686,23 +486,15 @@ class TakeoffSim:
         return self.result()
 
     # --- results ------------------------------------------------------------------------------
-    def _ev(self, name: str) -> Event | None:
-        for e in self.events:
-            if e.name == name:
-                return e
-        return None
-
     def event_x_m(self, name: str) -> float | None:
         """Runway coordinate of the first event of that name, or None, m."""
-        e = self._ev(name)
-        return None if e is None else e.x_m
+        return self.log.x_m(name)
 
     def summary(self) -> dict[str, Any]:
         """The JSON summary of the run (SI; calibrated airspeeds)."""
         sc = self.sc
         r = lambda v, n=3: None if v is None else round(float(v), n)  # noqa: E731
-        ev = self._ev
-        lo = ev("liftoff")
+        lo = self.log.first("liftoff")
         e = self.env
         return {
             "scenario": sc.name,
@@ -764,8 +556,3 @@ class TakeoffResult:
 
     summary: dict[str, Any]
     series: dict[str, np.ndarray] = field(default_factory=dict)
-
-
-def run_takeoff(sc: Scenario) -> TakeoffResult:
-    """Run one takeoff headless from a scenario."""
-    return TakeoffSim(sc).run()

@@ -20,18 +20,3 @@ PSF_PA = 47.88025898
 """One lbf/ft^2 in pascals."""
 HPA_PA = 100.0
 """One hectopascal in pascals."""
-
-
-def kelvin_to_rankine(t_k: float) -> float:
-    """Convert a temperature or temperature difference, K -> degR."""
-    return t_k * 1.8
-
-
-def mps_to_kt(v_mps: float) -> float:
-    """Convert a speed, m/s -> kt."""
-    return v_mps / KT_MPS
-
-
-def mps_to_kmh(v_mps: float) -> float:
-    """Convert a speed, m/s -> km/h."""
-    return v_mps * 3.6

@@ -24,10 +24,10 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-Arr = NDArray[np.float64]
+from dynamics.takeoff_data import STOP_ALLOWANCE_S
+from dynamics.units import G0_MPS2
 
-STOP_ALLOWANCE_S = 2.0
-"""CS 25.109 time allowance at the speed of the reject, s."""
+Arr = NDArray[np.float64]
 
 NOT_JUDGING, GO, NO_GO, GO_COMMITTED, GO_ENERGY_SHORT, NO_GO_DEFICIT = 0, 1, 2, 3, 4, 5
 ADVISORY_TEXT = {
@@ -65,7 +65,7 @@ class DeficitDetector:
         if not judging or len(self.v) < 2:
             self._since = None
             return False
-        v_lag = max(v_tas_mps - lag_s * 9.80665 * max(nx_f, 0.0), 0.0)
+        v_lag = max(v_tas_mps - lag_s * G0_MPS2 * max(nx_f, 0.0), 0.0)
         if not self.v[0] <= v_lag <= self.v[-1]:
             return False
         expected = float(np.interp(v_lag, self.v, self.n))

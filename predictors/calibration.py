@@ -17,7 +17,10 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import least_squares
 
-from predictors.correction import DEFAULT_COEFFICIENTS, Constants, Samples, corrected_distances
+from dynamics.scenario import NEUTRAL_COEFFICIENTS, Coefficients
+from dynamics.scenario_fields import bounds
+from predictors.correction import Constants, Samples, corrected_distances
+from predictors.monitor import MonitorConfig, judge_samples
 
 Arr = NDArray[np.float64]
 
@@ -25,20 +28,9 @@ V_SCORE_MIN_MPS = 15.0
 """Errors are counted from this speed on (before it the spool-up dominates)."""
 
 BOUNDS: dict[str, tuple[float, float]] = {
-    "k0": (0.0, 20.0),
-    "k1": (0.1, 5.0),
-    "l1": (-3.0, 1.0),
-    "l2": (-3.0, 5.0),
-    "beta": (-0.5, 0.5),
-    "delta": (-0.2, 0.3),
-    "mu": (0.0, 0.05),
-    "delta_t": (-0.3, 0.3),
-    "delta0": (0.0, 0.2),
-    "e_scale": (1.0, 300.0),
-    "delta_gear": (0.0, 0.05),
-    "e_gear": (0.0, 150.0),
+    name: bounds(f"prediction.coefficients.{name}") for name in Coefficients.model_fields
 }
-"""Search box of each coefficient."""
+"""Search box of each coefficient: the range a scenario accepts (dynamics.scenario)."""
 
 FIT_NAMES: dict[str, tuple[str, ...]] = {
     "raw": (),
@@ -55,8 +47,8 @@ class CalibrationRun:
 
     name: str
     c: Constants
-    smp: Samples
-    t_thrust_set_s: float
+    smp: Samples  # the monitor's inputs, n_x filtered
+    active: Arr  # 1 where the monitor judges (takeoff thrust set, brakes released)
     x_dp_true_m: float | None
     x_v1_true_m: float | None
     possible_from_start: bool
@@ -66,7 +58,7 @@ def residuals(kind: str, coef: dict[str, float], run: CalibrationRun) -> Arr:
     """Weighted residuals of one run (m): decision point and V1 distance errors."""
     d = corrected_distances(kind, run.c, run.smp, coef)
     x = run.smp.x_m
-    act = (run.smp.t_s >= run.t_thrust_set_s) & (run.smp.v_tas_mps >= V_SCORE_MIN_MPS)
+    act = (run.active > 0.5) & (run.smp.v_tas_mps >= V_SCORE_MIN_MPS)
     out = []
     if run.x_dp_true_m is not None and not run.possible_from_start:
         m = act & (x <= run.x_dp_true_m)
@@ -92,7 +84,7 @@ def fit(
 ) -> dict[str, float]:
     """Coefficients of a correction minimising the residuals over the runs."""
     names = FIT_NAMES[kind]
-    base = {**DEFAULT_COEFFICIENTS[kind], **(start or {})}
+    base = {**NEUTRAL_COEFFICIENTS[kind], **(start or {})}
     if not names:
         return dict(base)
     x0 = np.array([base[n] for n in names])
@@ -129,23 +121,12 @@ def tvv_error_m(
     kind: str, coef: dict[str, float], run: CalibrationRun, persistence_s: float
 ) -> float | None:
     """The scored error X_TVV - X_dp_true of one run under a correction (None if not scored)."""
-    from predictors.monitor import TvvDetector
-
     if (
         run.x_dp_true_m is None
         or run.possible_from_start
         or run.x_dp_true_m > run.c.runway_length_m
     ):
         return None
-    d = corrected_distances(kind, run.c, run.smp, coef).s_m - run.c.l_obs_m
-    det = TvvDetector(persistence_s)
-    xp = dp = None
-    for i in range(len(d)):
-        if run.smp.t_s[i] < run.t_thrust_set_s:
-            continue
-        on_rw = bool(run.smp.x_m[i] + max(float(d[i]), 0.0) <= run.c.runway_length_m)
-        det.update(float(run.smp.t_s[i]), float(run.smp.x_m[i]), float(d[i]), xp, dp, on_rw)
-        xp, dp = float(run.smp.x_m[i]), float(d[i])
-        if det.x_tvv_m is not None:
-            return det.x_tvv_m - run.x_dp_true_m
-    return None
+    cfg = MonitorConfig(kind, coef, run.smp.lag_s, persistence_s)
+    pred = judge_samples(run.c, cfg, run.smp, run.active)
+    return None if pred.x_tvv_m is None else pred.x_tvv_m - run.x_dp_true_m

@@ -29,37 +29,14 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from predictors.energy import (
-    G0_MPS2,
-    NX_EPS,
-    ground_path_to_energy_m,
-    kinematic_ground_distance_m,
-)
+from dynamics.energy_height import energy_height_m, required_energy_m
+from dynamics.scenario import CORRECTIONS, NEUTRAL_COEFFICIENTS
+from dynamics.units import G0_MPS2
+from predictors.energy import NX_EPS, ground_path_to_energy_m, kinematic_ground_distance_m
 
 Arr = NDArray[np.float64]
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(16)
-
-CORRECTIONS = ("raw", "printed", "fixed", "energy")
-
-DEFAULT_COEFFICIENTS: dict[str, dict[str, float]] = {
-    "raw": {},
-    "printed": {"k0": 1.0, "k1": 1.0},
-    "fixed": {"k0": 0.0, "k1": 1.0},
-    "energy": {
-        "l1": -1.2,
-        "l2": 1.2,
-        "beta": 0.05,
-        "delta": 0.06,
-        "delta_t": 0.0,
-        "delta0": 0.06,
-        "e_scale": 50.0,
-        "delta_gear": 0.0,
-        "e_gear": 40.0,
-        "mu": 0.02,
-    },
-}
-"""Neutral starting values; the stand's defaults file holds the calibrated ones."""
 
 
 @dataclass(frozen=True)
@@ -180,11 +157,13 @@ def thrust_level(
     return tau0, g & (v < c.vr_tas_mps)
 
 
-def hold_last_valid(x: Arr, valid: NDArray[np.bool_]) -> Arr:
-    """Causal hold: each sample takes the latest valid value up to it (itself if valid)."""
+def hold_last_valid(x: Arr, valid: NDArray[np.bool_], before: float | None = None) -> Arr:
+    """Causal hold: each sample takes the latest valid value up to it (itself if valid);
+    samples before the first valid one take `before` (a value held from earlier samples), or
+    their own value when there is none."""
     idx = np.where(valid, np.arange(len(x)), -1)
     idx = np.maximum.accumulate(idx)
-    return np.where(idx >= 0, x[np.maximum(idx, 0)], x)
+    return np.where(idx >= 0, x[np.maximum(idx, 0)], x if before is None else before)
 
 
 def energy_distances(
@@ -208,9 +187,9 @@ def energy_distances(
     d_inf = coef["delta"] + coef["delta_t"] * tau0
     d_0 = coef["delta0"]
     e_s = max(coef["e_scale"], 1e-3)
-    e_req = c.h_obs_m + c.v2_tas_mps**2 / (2.0 * G0_MPS2)
-    e_now = smp.h_m + v * v / (2.0 * G0_MPS2)
-    e_vr = vr * vr / (2.0 * G0_MPS2)
+    e_req = required_energy_m(c.h_obs_m, c.v2_tas_mps)
+    e_now = energy_height_m(smp.h_m, v)
+    e_vr = energy_height_m(0.0, vr)
     e_from = np.where(before_vr, np.maximum(e_now, e_vr), e_now)
     rem = e_req - e_from
     span = np.maximum(rem, 0.0)
@@ -239,16 +218,16 @@ def energy_distances(
 
 
 def full_coefficients(kind: str, coef: dict[str, float] | None) -> dict[str, float]:
-    """A correction's coefficients, neutral defaults filled in; unknown names refused."""
+    """A correction's coefficients, its neutral values filled in; unknown names refused."""
     if kind not in CORRECTIONS:
         raise ValueError(f"correction {kind!r}; allowed: {', '.join(CORRECTIONS)}")
-    unknown = set(coef or {}) - set(DEFAULT_COEFFICIENTS[kind])
+    unknown = set(coef or {}) - set(NEUTRAL_COEFFICIENTS[kind])
     if unknown:
         raise ValueError(
             f"prediction.coefficients: {', '.join(sorted(unknown))} not a coefficient of {kind!r}; "
-            f"allowed: {', '.join(DEFAULT_COEFFICIENTS[kind]) or 'none'}"
+            f"allowed: {', '.join(NEUTRAL_COEFFICIENTS[kind]) or 'none'}"
         )
-    return {**DEFAULT_COEFFICIENTS[kind], **(coef or {})}
+    return {**NEUTRAL_COEFFICIENTS[kind], **(coef or {})}
 
 
 def corrected_distances(

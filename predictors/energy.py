@@ -1,33 +1,24 @@
-"""The paper's energy formulas as pure functions (METHOD.md sections 1-2). SI throughout.
+"""The paper's prediction formulas as pure functions (METHOD.md section 2). SI throughout.
 
-Notation: E = h + V^2/(2g) (energy height, m); V true airspeed; X ground coordinate from
+Notation: E = h + V^2/(2g) (energy height, m; `dynamics.energy_height`); V true airspeed; X ground coordinate from
 brake release; L_obs the distance from the runway end to the obstacle; w the headwind
 component (constant). Functions take floats or numpy arrays alike.
 """
 
 from __future__ import annotations
 
+from typing import TypeVar
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-G0_MPS2 = 9.80665
-"""Standard gravity, m/s^2."""
+from dynamics.units import G0_MPS2
+
 NX_EPS = 1e-3
 """n_x at or below this is 'no energy gain': the energy is unreachable at this rate."""
 
 Num = float | NDArray[np.float64]
-
-
-def energy_height_m(h_m: ArrayLike, v_tas_mps: ArrayLike) -> Num:
-    """Specific total energy E = h + V^2/(2g), m."""
-    h = np.asarray(h_m, dtype=float)
-    v = np.asarray(v_tas_mps, dtype=float)
-    return h + v * v / (2.0 * G0_MPS2)
-
-
-def required_energy_m(h_obs_m: float, v2_tas_mps: float) -> float:
-    """Energy needed over the obstacle: E_req = H_obs + V2^2/(2g), m."""
-    return h_obs_m + v2_tas_mps**2 / (2.0 * G0_MPS2)
+F = TypeVar("F", float, NDArray[np.float64])
 
 
 def air_path_to_energy_m(
@@ -96,16 +87,16 @@ def kinematic_ground_distance_m(
     return d if d.ndim else float(d)
 
 
-def distance_to_decision_point_m(s_ground_m: ArrayLike, l_obs_m: float) -> Num:
+def distance_to_decision_point_m(s_ground_m: F, l_obs_m: float) -> F:
     """D = S - L_obs, m (the paper's D_TPR)."""
-    return np.asarray(s_ground_m, dtype=float) - l_obs_m
+    return s_ground_m - l_obs_m
 
 
-def decision_point_m(x_m: ArrayLike, d_m: ArrayLike) -> Num:
+def decision_point_m(x_m: F, d_m: F) -> F:
     """X_dp = X + D, m (the paper's X_TPR)."""
-    return np.asarray(x_m, dtype=float) + np.asarray(d_m, dtype=float)
+    return x_m + d_m
 
 
-def runway_reserve_m(runway_length_m: float, x_m: ArrayLike, d_m: ArrayLike) -> Num:
+def runway_reserve_m(runway_length_m: float, x_m: F, d_m: F) -> F:
     """L_res = L_rw - X - D, m: positive when the energy is there before the obstacle."""
-    return runway_length_m - np.asarray(x_m, dtype=float) - np.asarray(d_m, dtype=float)
+    return runway_length_m - x_m - d_m

@@ -1,19 +1,24 @@
 """The takeoff monitor: filtered n_x, the raw and corrected predictions, and the events.
 
-One set of formulas, two drivers: `predict_series` evaluates a whole recorded run at once
-(campaigns, calibration, tests); `StreamingPredictor` is fed sample by sample (the browser
-stand). Both use the same causal filter and event logic, and give the same numbers.
+One driver: `Monitor` is fed samples as they come (one, or a slice of several), and the
+batch evaluation of a whole recorded run (`predict_series`: campaigns, calibration, tests)
+is the same driver fed the whole recording at once. The filter, the thrust-level hold, the
+takeoff-possible detector, the deficit detector and the rule of when judging starts
+(`active_time_s`) each exist once.
 
 Filtering of n_x: a first-order low-pass with time constant tau (default 0.5 s) against
-spool-up transients, gear bumps and turbulence. Its lag is accounted for in the `energy`
-correction (the thrust level is solved at the speed of one lag ago). The takeoff-possible
-event needs D <= 0 held for `persistence_s` (default 0.5 s); X_TVV is the coordinate where
-that run of samples began. n_x <= eps makes D infinite: never "possible" while decelerating.
+spool-up transients, gear bumps and turbulence, restarted from the measured value when
+takeoff thrust is set with the brakes released (the step of n_x at brake release is not a
+transient to smooth). Its lag is accounted for in the `energy` correction (the thrust level
+is solved at the speed of one lag ago). The takeoff-possible event needs D <= 0 held for
+`persistence_s` (default 0.5 s); X_TVV is the coordinate where that run of samples began.
+n_x <= eps makes D infinite: never "possible" while decelerating.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -27,10 +32,28 @@ from predictors.correction import (
     Samples,
     corrected_distances,
     full_coefficients,
+    hold_last_valid,
     thrust_level,
 )
+from predictors.energy import decision_point_m, distance_to_decision_point_m, runway_reserve_m
 
 Arr = NDArray[np.float64]
+
+BRAKE_RELEASE_SETTLE_S = 0.3
+"""After a brake release at takeoff thrust the wheels take a moment to roll free, s."""
+
+
+def active_time_s(event_times_s: Mapping[str, float]) -> float | None:
+    """When the monitor starts judging, from the run's event times so far, s (None: not yet).
+
+    Takeoff thrust set with the brakes released: for a rolling start the thrust-set moment;
+    for a standing start (brakes held at takeoff thrust) the brake release plus
+    BRAKE_RELEASE_SETTLE_S.
+    """
+    if "thrust_set" not in event_times_s:
+        return None
+    t_ts, t_br = event_times_s["thrust_set"], event_times_s.get("brake_release", 0.0)
+    return t_ts if t_ts > t_br else t_br + BRAKE_RELEASE_SETTLE_S
 
 
 @dataclass(frozen=True)
@@ -43,17 +66,28 @@ class MonitorConfig:
     persistence_s: float = 0.5
 
 
-def lowpass(x: Arr, t: Arr, tau_s: float, y0: float | None = None) -> Arr:
-    """First-order causal low-pass of x sampled at times t (exact for a piecewise-constant input)."""
-    y = np.empty_like(x)
-    prev = x[0] if y0 is None else y0
-    t_prev = t[0]
-    for i in range(len(x)):
-        a = 1.0 - math.exp(-(t[i] - t_prev) / tau_s) if tau_s > 0 else 1.0
-        prev = prev + a * (x[i] - prev)
-        y[i] = prev
-        t_prev = t[i]
-    return y
+class NxFilter:
+    """First-order causal low-pass of the measured n_x (exact for a piecewise-constant input)."""
+
+    def __init__(self, tau_s: float) -> None:
+        self.tau_s = tau_s
+        self._y: float | None = None
+        self._t: float | None = None
+
+    def restart(self) -> None:
+        """Start again from the next sample's value."""
+        self._y = None
+
+    def update(self, t_s: float, nx: float) -> float:
+        """One sample in (time s, n_x in g), the filtered n_x out."""
+        if self._y is None or self._t is None:
+            self._y = nx
+        else:
+            tau = self.tau_s
+            a = 1.0 - math.exp(-(t_s - self._t) / tau) if tau > 0 else 1.0
+            self._y = self._y + a * (nx - self._y)
+        self._t = t_s
+        return self._y
 
 
 class TvvDetector:
@@ -105,7 +139,7 @@ class TvvDetector:
 
 @dataclass
 class Prediction:
-    """The monitor's output per sample (arrays) and its events."""
+    """The monitor's output over a whole run (arrays, per sample) and its events."""
 
     t_s: Arr
     nx_f: Arr
@@ -121,11 +155,13 @@ class Prediction:
     xg_vr_m: Arr
     active: Arr  # 1 from thrust set on
     x_stop_m: Arr  # where a reject now would stop
+    stop_margin_m: Arr  # ASDA end minus the predicted stop point (negative: a stop overruns)
     advisory: Arr  # advisory codes (predictors.advisory)
     x_tvv_m: float | None
     t_tvv_s: float | None
     possible_from_start: bool
     i_tvv: int | None
+    samples: Samples  # the inputs as the monitor saw them (n_x filtered)
 
     def columns(self) -> dict[str, Arr]:
         """Time-series columns (SI) to record beside the run's own."""
@@ -151,137 +187,31 @@ class Prediction:
             "advisory": self.advisory,
         }
 
-    @property
-    def stop_margin_m(self) -> Arr:
-        """ASDA end minus the predicted stop point, m (negative: a reject now overruns)."""
-        return self._asda_end_m - self.x_stop_m
 
-    _asda_end_m: float = float("inf")
-
-
-def make_samples(
-    series: dict[str, Arr], nx_measured: Arr, tau_s: float, t_active_s: float = -math.inf
-) -> Samples:
-    """Monitor inputs from a recorded series and the measured n_x.
-
-    The filter restarts from the measured value at t_active_s (takeoff thrust set with the
-    brakes released): the step of n_x at brake release is not a transient to smooth.
-    """
-    t = np.asarray(series["t_s"], dtype=float)
-    nxm = np.asarray(nx_measured, dtype=float)
-    i0 = int(np.searchsorted(t, t_active_s - 1e-9)) if math.isfinite(t_active_s) else 0
-    nx_f = lowpass(nxm, t, tau_s)
-    if 0 < i0 < len(t):
-        nx_f[i0:] = lowpass(nxm[i0:], t[i0:], tau_s)
-    return Samples(
-        t_s=t,
-        x_m=np.asarray(series["x_m"], dtype=float),
-        h_m=np.asarray(series["h_cg_m"], dtype=float),
-        v_tas_mps=np.asarray(series["tas_mps"], dtype=float),
-        vg_mps=np.asarray(series["gs_mps"], dtype=float),
-        nx_f=nx_f,
-        on_ground=np.asarray(series["wow_main"], dtype=float),
-        lag_s=tau_s,
-        clean=(
-            (np.asarray(series["wow_main"]) < 0.5) & (np.asarray(series["gear_pos"]) < 0.02)
-        ).astype(float),
-    )
-
-
-def predict_series(
-    c: Constants,
-    series: dict[str, Arr],
-    nx_measured: Arr,
-    t_active_s: float,
-    cfg: MonitorConfig,
-) -> Prediction:
-    """Evaluate the monitor over a whole recorded run, judging from t_active_s on."""
-    smp = make_samples(series, nx_measured, cfg.filter_tau_s, t_active_s)
-    return _evaluate(c, smp, t_active_s, cfg)
-
-
-def _evaluate(c: Constants, smp: Samples, t_thrust_set_s: float, cfg: MonitorConfig) -> Prediction:
-    raw = corrected_distances("raw", c, smp)
-    corr = corrected_distances(cfg.correction, c, smp, cfg.coefficients)
-    d_raw = raw.s_m - c.l_obs_m
-    d_corr = corr.s_m - c.l_obs_m
-    active = (smp.t_s >= t_thrust_set_s - 1e-9).astype(float)
-    det = TvvDetector(cfg.persistence_s)
-    i_tvv = None
-    xp = dp = None
-    for i in range(len(smp.t_s)):
-        if active[i] < 0.5:
-            continue
-        on_rw = bool(smp.x_m[i] + max(float(d_corr[i]), 0.0) <= c.runway_length_m)
-        if det.update(float(smp.t_s[i]), float(smp.x_m[i]), float(d_corr[i]), xp, dp, on_rw):
-            i_tvv = i
-        xp, dp = float(smp.x_m[i]), float(d_corr[i])
-    x = smp.x_m
-    l_res_corr = c.runway_length_m - x - d_corr
-    dd = DeficitDetector(c.nx_expected)
-    deficit = np.array(
-        [
-            1.0
-            if dd.update(
-                float(smp.t_s[i]),
-                float(smp.v_tas_mps[i]),
-                float(smp.nx_f[i]),
-                smp.lag_s,
-                bool(active[i] > 0.5 and smp.on_ground[i] > 0.5),
-            )
-            else 0.0
-            for i in range(len(x))
-        ]
-    )
-    pred = Prediction(
-        t_s=smp.t_s,
-        nx_f=smp.nx_f,
-        raw=raw,
-        corr=corr,
-        d_raw_m=d_raw,
-        d_corr_m=d_corr,
-        x_dp_raw_m=x + d_raw,
-        x_dp_corr_m=x + d_corr,
-        l_res_raw_m=c.runway_length_m - x - d_raw,
-        l_res_corr_m=l_res_corr,
-        xg_v1_m=x + corr.d_v1_m,
-        xg_vr_m=x + corr.d_vr_m,
-        active=active,
-        x_stop_m=stop_point_m(x, smp.vg_mps, c.braking_decel_mps2),
-        advisory=advisory_codes(active, smp.v_tas_mps, c.v1_tas_mps, l_res_corr, deficit),
-        x_tvv_m=det.x_tvv_m,
-        t_tvv_s=det.t_tvv_s,
-        possible_from_start=det.possible_from_start,
-        i_tvv=i_tvv,
-    )
-    pred._asda_end_m = c.asda_end_m
-    return pred
-
-
-class StreamingPredictor:
-    """The monitor fed one sample at a time (the live indicator)."""
+class Monitor:
+    """The monitor of one takeoff, fed sample by sample or a slice at a time."""
 
     def __init__(self, c: Constants, cfg: MonitorConfig) -> None:
         self.c = c
         self.cfg = cfg
-        self._y: float | None = None
-        self._t_prev: float | None = None
+        self.filter = NxFilter(cfg.filter_tau_s)
         self.t_thrust_set_s: float | None = None
         self.detector = TvvDetector(cfg.persistence_s)
-        self._prev: tuple[float, float] | None = None
-        self._tau0: float | None = None
-        self._coef = full_coefficients(cfg.correction, cfg.coefficients)
         self.deficit = DeficitDetector(c.nx_expected)
+        self._coef = full_coefficients(cfg.correction, cfg.coefficients)
+        self._prev: tuple[float, float] | None = None  # (x, D) of the last judged sample
+        self._tau0: float | None = None  # the thrust level held over from the last slice
+        self._n = 0  # samples fed so far
+        self.i_tvv: int | None = None  # index of the sample where X_TVV was called
+        self.samples: Samples | None = None  # the last slice's inputs as the monitor saw them
         self.last: dict[str, float] = {}
 
     def thrust_set(self, t_s: float) -> None:
-        """Takeoff thrust is set with the brakes released: the monitor judges from here on.
-
-        The filter restarts from the next measured value, as the batch driver does.
-        """
+        """Takeoff thrust is set with the brakes released: the monitor judges from here on;
+        the filter restarts from the next measured value."""
         if self.t_thrust_set_s is None:
             self.t_thrust_set_s = t_s
-            self._y = None
+            self.filter.restart()
 
     def update(
         self,
@@ -320,7 +250,7 @@ class StreamingPredictor:
         gear_up: Arr,
         t_active_s: float | None = None,
     ) -> dict[str, Arr]:
-        """Several consecutive samples in (SI arrays), their predictions out, sample by sample.
+        """Consecutive samples in (SI arrays), their predictions out, one array per column.
 
         The same numbers as feeding update() one sample at a time; the formulas run once per
         slice. With t_active_s, thrust_set() is called at the first sample at or after it.
@@ -328,22 +258,13 @@ class StreamingPredictor:
         n = len(t_s)
         nx_f = np.empty(n)
         act = np.zeros(n)
-        tau = self.cfg.filter_tau_s
         for i in range(n):
             t = float(t_s[i])
             if t_active_s is not None and self.t_thrust_set_s is None and t >= t_active_s - 1e-9:
                 self.thrust_set(t)
-            m = float(nx_measured[i])
-            if self._y is None or self._t_prev is None:
-                self._y = m
-            else:
-                a = 1.0 - math.exp(-(t - self._t_prev) / tau) if tau > 0 else 1.0
-                self._y = self._y + a * (m - self._y)
-            self._t_prev = t
-            nx_f[i] = self._y
-            act[i] = (
-                1.0 if self.t_thrust_set_s is not None and t >= self.t_thrust_set_s - 1e-9 else 0.0
-            )
+            nx_f[i] = self.filter.update(t, float(nx_measured[i]))
+            if self.t_thrust_set_s is not None and t >= self.t_thrust_set_s - 1e-9:
+                act[i] = 1.0
         g = np.asarray(on_ground, dtype=float)
         smp = Samples(
             np.asarray(t_s, dtype=float),
@@ -353,61 +274,67 @@ class StreamingPredictor:
             np.asarray(vg_mps, dtype=float),
             nx_f,
             g,
-            tau,
+            self.cfg.filter_tau_s,
             ((np.asarray(gear_up) > 0.5) & (g < 0.5)).astype(float),
         )
-        raw = corrected_distances("raw", self.c, smp)
+        return self.judge(smp, act)
+
+    def judge(self, smp: Samples, act: Arr) -> dict[str, Arr]:
+        """The predictions and events over filtered samples (act: 1 where judging), by column."""
+        c = self.c
+        n = len(smp.t_s)
+        self.samples = smp
+        raw = corrected_distances("raw", c, smp)
         held = None
         if self.cfg.correction == "energy":
-            tau0, fresh = thrust_level(self._coef, self.c, smp)
-            carry = self._tau0 if self._tau0 is not None else float(tau0[0])
-            idx = np.maximum.accumulate(np.where(fresh, np.arange(n), -1))
-            held = np.where(idx >= 0, tau0[np.maximum(idx, 0)], carry)
-            self._tau0 = float(held[-1])
-        corr = corrected_distances(self.cfg.correction, self.c, smp, self._coef, held)
-        d_corr = corr.s_m - self.c.l_obs_m
-        d_raw = raw.s_m - self.c.l_obs_m
+            tau0, fresh = thrust_level(self._coef, c, smp)
+            held = hold_last_valid(tau0, fresh, before=self._tau0)
+            if n:
+                self._tau0 = float(held[-1])
+        corr = corrected_distances(self.cfg.correction, c, smp, self._coef, held)
+        d_raw = distance_to_decision_point_m(raw.s_m, c.l_obs_m)
+        d_corr = distance_to_decision_point_m(corr.s_m, c.l_obs_m)
         x = smp.x_m
-        on_rw = x + np.maximum(d_corr, 0.0) <= self.c.runway_length_m
+        on_rw = x + np.maximum(d_corr, 0.0) <= c.runway_length_m
         possible = np.zeros(n)
         flags = np.zeros(n)
         for i in range(n):
             if act[i] > 0.5:
                 xp, dp = self._prev if self._prev is not None else (None, None)
-                self.detector.update(
-                    float(t_s[i]), float(x[i]), float(d_corr[i]), xp, dp, bool(on_rw[i])
-                )
-                self._prev = (float(x[i]), float(d_corr[i]))
+                xi, di = float(x[i]), float(d_corr[i])
+                if self.detector.update(float(smp.t_s[i]), xi, di, xp, dp, bool(on_rw[i])):
+                    self.i_tvv = self._n + i
+                self._prev = (xi, di)
             possible[i] = 1.0 if self.detector.x_tvv_m is not None else 0.0
-            flags[i] = (
-                1.0
-                if self.deficit.update(
-                    float(t_s[i]),
-                    float(smp.v_tas_mps[i]),
-                    float(nx_f[i]),
-                    tau,
-                    act[i] > 0.5 and g[i] > 0.5,
-                )
-                else 0.0
-            )
-        l_res = self.c.runway_length_m - x - d_corr
-        x_stop = stop_point_m(x, smp.vg_mps, self.c.braking_decel_mps2)
+            judging = act[i] > 0.5 and smp.on_ground[i] > 0.5
+            v, nxf = float(smp.v_tas_mps[i]), float(smp.nx_f[i])
+            if self.deficit.update(float(smp.t_s[i]), v, nxf, smp.lag_s, judging):
+                flags[i] = 1.0
+        self._n += n
+        l_res = runway_reserve_m(c.runway_length_m, x, d_corr)
+        x_stop = stop_point_m(x, smp.vg_mps, c.braking_decel_mps2)
         out = {
             "t_s": smp.t_s,
-            "nx_filtered": nx_f,
+            "nx_filtered": smp.nx_f,
+            "s_raw_m": raw.s_m,
+            "s_corr_m": corr.s_m,
             "d_raw_m": d_raw,
             "d_corr_m": d_corr,
-            "x_dp_corr_m": x + d_corr,
+            "x_dp_raw_m": decision_point_m(x, d_raw),
+            "x_dp_corr_m": decision_point_m(x, d_corr),
+            "l_res_raw_m": runway_reserve_m(c.runway_length_m, x, d_raw),
             "l_res_corr_m": l_res,
-            "l_res_raw_m": self.c.runway_length_m - x - d_raw,
+            "d_v1_raw_m": raw.d_v1_m,
             "d_v1_corr_m": corr.d_v1_m,
+            "d_vr_raw_m": raw.d_vr_m,
             "d_vr_corr_m": corr.d_vr_m,
             "xg_v1_m": x + corr.d_v1_m,
             "xg_vr_m": x + corr.d_vr_m,
+            "monitor_active": act,
             "possible": possible,
             "x_stop_pred_m": x_stop,
-            "stop_margin_m": self.c.asda_end_m - x_stop,
-            "advisory": advisory_codes(act, smp.v_tas_mps, self.c.v1_tas_mps, l_res, flags),
+            "stop_margin_m": c.asda_end_m - x_stop,
+            "advisory": advisory_codes(act, smp.v_tas_mps, c.v1_tas_mps, l_res, flags),
         }
         if n:
             self.last = {k: float(v[-1]) for k, v in out.items()}
@@ -420,3 +347,60 @@ class StreamingPredictor:
             "t_tvv_s": self.detector.t_tvv_s,
             "possible_from_start": self.detector.possible_from_start,
         }
+
+    def prediction(self, out: Mapping[str, Arr], smp: Samples) -> Prediction:
+        """A whole run's output (one update_many or judge over all of it) as a Prediction."""
+        return Prediction(
+            t_s=out["t_s"],
+            nx_f=out["nx_filtered"],
+            raw=Distances(out["s_raw_m"], out["d_v1_raw_m"], out["d_vr_raw_m"]),
+            corr=Distances(out["s_corr_m"], out["d_v1_corr_m"], out["d_vr_corr_m"]),
+            d_raw_m=out["d_raw_m"],
+            d_corr_m=out["d_corr_m"],
+            x_dp_raw_m=out["x_dp_raw_m"],
+            x_dp_corr_m=out["x_dp_corr_m"],
+            l_res_raw_m=out["l_res_raw_m"],
+            l_res_corr_m=out["l_res_corr_m"],
+            xg_v1_m=out["xg_v1_m"],
+            xg_vr_m=out["xg_vr_m"],
+            active=out["monitor_active"],
+            x_stop_m=out["x_stop_pred_m"],
+            stop_margin_m=out["stop_margin_m"],
+            advisory=out["advisory"],
+            x_tvv_m=self.detector.x_tvv_m,
+            t_tvv_s=self.detector.t_tvv_s,
+            possible_from_start=self.detector.possible_from_start,
+            i_tvv=self.i_tvv,
+            samples=smp,
+        )
+
+
+def predict_series(
+    c: Constants,
+    series: Mapping[str, Arr],
+    nx_measured: Arr,
+    t_active_s: float | None,
+    cfg: MonitorConfig,
+) -> Prediction:
+    """The monitor over a whole recorded run (judging from t_active_s on; None: never)."""
+    m = Monitor(c, cfg)
+    out = m.update_many(
+        series["t_s"],
+        series["x_m"],
+        series["h_cg_m"],
+        series["tas_mps"],
+        series["gs_mps"],
+        nx_measured,
+        series["wow_main"],
+        (np.asarray(series["gear_pos"]) < 0.02).astype(float),
+        t_active_s=t_active_s,
+    )
+    assert m.samples is not None
+    return m.prediction(out, m.samples)
+
+
+def judge_samples(c: Constants, cfg: MonitorConfig, smp: Samples, active: Arr) -> Prediction:
+    """The monitor over inputs already filtered (a recorded run's `Prediction.samples`),
+    judging where `active` is 1: how the calibration scores a correction on its runs."""
+    m = Monitor(c, cfg)
+    return m.prediction(m.judge(smp, active), smp)

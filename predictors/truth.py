@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from predictors.energy import G0_MPS2
+from dynamics.energy_height import energy_height_m
 
 Arr = NDArray[np.float64]
 
@@ -29,7 +29,7 @@ class Truth:
 
 def energy_point_m(x_m: Arr, h_m: Arr, v_tas_mps: Arr, e_req_m: float) -> float | None:
     """First X where E = h + V^2/(2g) reaches e_req (linear between samples), or None."""
-    e = h_m + v_tas_mps**2 / (2.0 * G0_MPS2)
+    e = energy_height_m(h_m, v_tas_mps)
     idx = np.nonzero(e >= e_req_m)[0]
     if len(idx) == 0:
         return None

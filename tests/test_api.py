@@ -25,8 +25,10 @@ import httpx
 import numpy as np
 import pytest
 
-from app.api import ApiLimits, ApiServer, create_app
-from app.auth import AccessPolicy
+from api.app import create_app
+from api.server import ApiServer
+from services.auth import AccessPolicy
+from services.limits import ApiLimits
 
 ROOT = Path(__file__).resolve().parent.parent
 FAST = "table1_070t_energetic"
@@ -177,6 +179,13 @@ def test_bad_input_is_422_with_a_message_per_field(server: tuple[ApiServer, http
     assert r.status_code == 422
     (p,) = r.json()["detail"]
     assert p["field"] == "overrides.mass.cg_mac" and "0.9" in p["message"] and "0.5" in p["message"]
+    # the correction's coefficients are typed fields, checked as the command line checks them
+    r = c.post("/runs", json={"overrides": {"prediction.coefficients.l1": 9}})
+    assert r.status_code == 422
+    (p,) = r.json()["detail"]
+    assert p["field"] == "overrides.prediction.coefficients.l1" and "-3.0 to 1.0" in p["message"]
+    r = c.post("/runs", json={"overrides": {"prediction.coefficients.k1": 1.5}})
+    assert r.status_code == 422 and "not a coefficient of the 'energy'" in r.text, r.text
     # the aircraft type's own range, from the model
     r = c.post("/runs", json={"overrides": {"mass.gross_kg": 300000}})
     assert r.status_code == 422 and "allowed: 62000 to 115000" in r.text.replace(".0", "")

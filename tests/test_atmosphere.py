@@ -146,7 +146,7 @@ def test_wind_quartering_across_north() -> None:
 
 def test_environment_wind_and_ambient_from_scenario() -> None:
     from dynamics.environment import Environment
-    from dynamics.scenario import scenario_from_dict
+    from dynamics.scenario_input import scenario_from_dict
 
     sc = scenario_from_dict(
         {
@@ -175,7 +175,7 @@ def test_environment_wind_and_ambient_from_scenario() -> None:
 
 def test_environment_oat_overrides_isa_dev() -> None:
     from dynamics.environment import Environment
-    from dynamics.scenario import scenario_from_dict
+    from dynamics.scenario_input import scenario_from_dict
 
     sc = scenario_from_dict(
         {

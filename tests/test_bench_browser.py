@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import math
 
-from app.bench import BROWSER_KEYS, browser_bench
-from app.cli import build_scenario
+from app.bench_browser import BROWSER_KEYS, browser_bench
+from app.inputs import build_scenario
 
 
 def test_browser_bench_figures_are_sane() -> None:

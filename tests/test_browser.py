@@ -17,8 +17,9 @@ import pytest
 from browser_steps import ROOT, UI_WAIT_MS, choose, open_page, set_number, shot, tab
 from playwright.sync_api import expect
 
-from app.library import ScenarioLibrary
-from dynamics.scenario import Scenario, load_scenario
+from dynamics.scenario import Scenario
+from dynamics.scenario_input import load_scenario
+from services.library import ScenarioLibrary
 from ui.stand import StandServer
 
 

@@ -2,7 +2,7 @@
 
 Debian's Chromium, headless, driven by Playwright, on a real stand (viser), a real SQLite
 results file and real takeoffs (JSBSim) run by the campaign's own child process. The numbers
-shown are checked against `app.campaign.stats_summary` read from the same file.
+shown are checked against `services.campaign.stats_summary` read from the same file.
 """
 
 from __future__ import annotations
@@ -15,12 +15,12 @@ from browser_steps import ARTIFACTS, ROOT, UI_WAIT_MS, choose, set_number, tab
 from browser_steps import open_page as _open_page
 from playwright.sync_api import Page, expect
 
-from app.auth import AccessPolicy
-from app.campaign import StatsOptions, run_stats_campaign, stats_summary
-from app.results import ResultsDB
 from dynamics.scenario import Scenario
+from services.auth import AccessPolicy
+from services.results import ResultsDB
+from services.stats_campaign import StatsOptions, run_stats_campaign, stats_summary
 from ui.stand import StandServer
-from ui.stats_panel import campaign_label
+from ui.stats_html import campaign_label
 
 TOKEN = "a-long-test-token"
 

@@ -16,15 +16,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from app.campaign import StatsOptions, draw_trial, run_stats_campaign, stats_summary
-from app.results import ResultsDB
-from dynamics.scenario import Scenario, derive
+from dynamics.scenario import Scenario
+from dynamics.scenario_input import derive
 from predictors.statistics import (
     bootstrap_moments,
     kurtosis_standard_error,
     moments,
     zone_histogram,
 )
+from services.results import ResultsDB
+from services.stats_campaign import StatsOptions, draw_trial, run_stats_campaign, stats_summary
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -238,7 +239,7 @@ def test_unreachable_dask_scheduler_is_named() -> None:
     """No scheduler at the address: a RuntimeError naming it (checked before any row is made)."""
     import socket
 
-    from app.campaign import check_dask
+    from services.campaign import check_dask
 
     with socket.socket() as sk:  # a port nobody listens on
         sk.bind(("127.0.0.1", 0))
@@ -288,7 +289,7 @@ def test_dask_cluster_gives_the_local_results(tmp_path: Path) -> None:
 
 def test_random_table_draws_and_their_levels() -> None:
     """The scenario's [random] table: each factor drawn with its sigma and kind, after mass and CG."""
-    from dynamics.scenario import ScenarioError, scenario_from_dict
+    from dynamics.scenario_input import ScenarioError, scenario_from_dict
 
     nom = scenario_from_dict(
         {
@@ -320,8 +321,8 @@ def test_random_table_draws_and_their_levels() -> None:
 
 def test_friction_and_sensitivity_trends() -> None:
     """Less rolling friction, a shorter roll; heavier, a later X_TVV; headwind, an earlier one."""
-    from app.campaign import sensitivity
-    from app.runner import run_scenario
+    from services.stats_campaign import sensitivity
+    from services.takeoff_run import run_scenario
 
     sc = derive(Scenario(), {"mass.gross_kg": 105000.0})
     lo = run_scenario(derive(sc, {"airfield.friction_factor": 0.5})).summary
@@ -336,10 +337,10 @@ def test_friction_and_sensitivity_trends() -> None:
 def test_thrust_scatter_is_delivered_and_shortens_the_roll() -> None:
     """engines.thrust_factor scales the thrust JSBSim applies (the state reports it delivered),
     and more thrust reaches VR sooner; the bundled aircraft gets the same hook."""
-    from dynamics.takeoff import TakeoffSim
+    from dynamics.preflight import new_takeoff
 
     def roll(k: float, aircraft: str = "tu204", mass_kg: float = 90000.0) -> tuple[float, float]:
-        sim = TakeoffSim(
+        sim = new_takeoff(
             derive(
                 Scenario(),
                 {"aircraft": aircraft, "mass.gross_kg": mass_kg, "engines.thrust_factor": k},
@@ -360,7 +361,7 @@ def test_thrust_scatter_is_delivered_and_shortens_the_roll() -> None:
     b2, bext2 = roll(1.08, "737", 70000.0)
     assert abs(bext1) < 1.0 and bext2 == pytest.approx(0.08 / 1.08 * b2, rel=0.02)
     assert t2 / t1 == pytest.approx(1.05, rel=0.01) and b2 / b1 == pytest.approx(1.08, rel=0.01)
-    from app.runner import run_scenario
+    from services.takeoff_run import run_scenario
 
     sc = derive(Scenario(), {"mass.gross_kg": 100000.0})
     lo = run_scenario(derive(sc, {"engines.thrust_factor": 0.95})).summary
@@ -371,8 +372,8 @@ def test_thrust_scatter_is_delivered_and_shortens_the_roll() -> None:
 def test_gusts_are_seeded_have_their_sigma_and_change_the_run() -> None:
     """The gust process: stationary sigma as set (normal and uniform), correlation over its
     scale length, the same history for the same seed; in a run the gusts move VR's point."""
-    from app.runner import run_scenario
     from dynamics.gusts import GustProcess, scale_length_m
+    from services.takeoff_run import run_scenario
 
     assert scale_length_m(0.0) == pytest.approx(20 / 0.1935**1.2 * 0.3048, rel=1e-3)
     for kind in ("normal", "uniform"):
@@ -398,8 +399,8 @@ def test_gusts_are_seeded_have_their_sigma_and_change_the_run() -> None:
 def test_random_thrust_gusts_and_sensor_kind() -> None:
     """thrust_pct and gust_mps drawn after the earlier factors (their draws unchanged); the
     accelerometer's kind reaches the sensor; two different sensor kinds are refused."""
-    from app.runner import measured_nx
-    from dynamics.scenario import ScenarioError, scenario_from_dict
+    from dynamics.accelerometer import Accelerometer
+    from dynamics.scenario_input import ScenarioError, scenario_from_dict
 
     base = {"mass": {"gross_kg": 105000.0}, "random": {"temperature_c": {"sigma": 3.0}}}
     more = {
@@ -423,7 +424,10 @@ def test_random_thrust_gusts_and_sensor_kind() -> None:
     assert len({x["weather.turbulence_seed"] for x in d1}) == len(d1)
     assert all(x["prediction.sensor_dist"] == "uniform" for x in d1)
     sc = derive(Scenario(), {k: v for k, v in d1[0].items() if k.startswith("prediction")})
-    noise = measured_nx(sc, np.zeros(20000)) - measured_nx(sc, np.zeros(20000))[0]
+    noise = (
+        Accelerometer(sc).measure_all(np.zeros(20000))
+        - Accelerometer(sc).measure_all(np.zeros(20000))[0]
+    )
     assert np.max(np.abs(noise)) <= 2 * math.sqrt(3.0) * 4e-3 + 1e-12  # bounded: uniform
     assert np.std(noise) == pytest.approx(4e-3, rel=0.05)
     with pytest.raises(ScenarioError, match="one distribution"):
@@ -439,8 +443,8 @@ def test_random_thrust_gusts_and_sensor_kind() -> None:
 
 def test_kept_time_series_sit_beside_the_database(tmp_path: Path) -> None:
     """--keep-series: one Parquet file per trial beside the DB, equal to the trial run alone."""
-    from app.campaign import read_trial_series, series_file
-    from app.runner import run_scenario
+    from services.campaign import read_trial_series, series_file
+    from services.takeoff_run import run_scenario
 
     db = ResultsDB(tmp_path / "r.sqlite")
     nom = derive(Scenario(), {"sim.fly_past_obstacle_m": 0.0})
@@ -451,7 +455,7 @@ def test_kept_time_series_sit_beside_the_database(tmp_path: Path) -> None:
     ]
     ser = read_trial_series(db.path, camp.id, 1)
     assert ser is not None
-    from app.campaign import trial_scenario
+    from services.stats_campaign import trial_scenario
 
     again = run_scenario(derive(trial_scenario(nom, StatsOptions(trials=2)), rows[1]["inputs"]))
     for col in ("t_s", "x_m", "cas_mps"):
@@ -462,7 +466,12 @@ def test_kept_time_series_sit_beside_the_database(tmp_path: Path) -> None:
 def test_series_grid_table_and_claims(tmp_path: Path) -> None:
     """The series runs its grid once (resumable), X_TVV moves earlier as the obstacle moves away,
     and the claims are judged point by point."""
-    from app.campaign import SeriesOptions, run_series_campaign, series_claims, series_table
+    from services.series_campaign import (
+        SeriesOptions,
+        run_series_campaign,
+        series_claims,
+        series_table,
+    )
 
     db = ResultsDB(tmp_path / "s.sqlite")
     opt = SeriesOptions(masses=2, heights_m=(100.0,), distances_m=(500.0, 2500.0), failure="none")
@@ -521,3 +530,18 @@ def test_series_grid_table_and_claims(tmp_path: Path) -> None:
     b15, b20 = c["beyond_1500_m_energy_before_vr"], c["beyond_2000_m_from_the_start"]
     assert (b15["points"], b15["held"], b15["holds"]) == (2, 1, False)
     assert (b20["points"], b20["held"]) == (1, 0) and b20["exceptions"][0]["mass_kg"] == 2.0
+
+
+def test_a_changed_scenario_does_not_resume_and_says_so(tmp_path: Path) -> None:
+    """The same scenario name, options and seed with other content is a new campaign, and the
+    earlier one is named as no longer matching; resuming the unchanged one says nothing."""
+    db = ResultsDB(tmp_path / "r.sqlite")
+    opt = StatsOptions(trials=3)
+    notes: list[str] = []
+    first = run_stats_campaign(Scenario(), opt, db, seed=4, stop_after=0, on_note=notes.append)
+    again = run_stats_campaign(Scenario(), opt, db, seed=4, stop_after=0, on_note=notes.append)
+    assert again.id == first.id and notes == []
+    edited = derive(Scenario(), {"description": "obstacle moved"})
+    other = run_stats_campaign(edited, opt, db, seed=4, stop_after=0, on_note=notes.append)
+    assert other.id != first.id
+    assert len(notes) == 1 and first.id in notes[0] and "no longer matches" in notes[0]

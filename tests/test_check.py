@@ -11,7 +11,12 @@ from typing import Any
 
 import pytest
 
-from app.check import (
+from app.cli import main
+from dynamics.expect import Expect
+from dynamics.recording import OUTCOMES
+from dynamics.scenario import Scenario
+from dynamics.scenario_input import ScenarioError, load_scenario, scenario_from_dict
+from services.check import (
     FIGURES,
     FLAGS,
     CaseResult,
@@ -21,10 +26,7 @@ from app.check import (
     evaluate,
     write_junit,
 )
-from app.cli import main
-from app.library import ScenarioLibrary, scenario_toml
-from dynamics.scenario import Expect, Scenario, ScenarioError, load_scenario, scenario_from_dict
-from dynamics.takeoff import OUTCOMES
+from services.library import ScenarioLibrary, scenario_toml
 from ui.fields import Draft
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -177,7 +179,8 @@ def test_expect_survives_save_reload_draft_schema_and_hash(tmp_path: Path) -> No
 
 
 def test_campaign_trial_of_a_scenario_with_expect() -> None:
-    from app.campaign import StatsOptions, run_trial, trial_scenario
+    from services.campaign import run_trial
+    from services.stats_campaign import StatsOptions, trial_scenario
 
     nominal = load_scenario(ROOT / "scenarios" / "table1_070t_energetic.toml")
     assert nominal.expect is not None
@@ -339,10 +342,10 @@ def test_check_takes_a_scenario_name_as_run_does(capsys: pytest.CaptureFixture[s
 def test_default_is_the_shipped_folder() -> None:
     """The command's default walk: scenarios/ with its subfolders, the operator's scenarios/user/
     (git-ignored) left out unless named."""
-    from app import cli
+    from services import library
 
-    files = discover([cli.SCENARIOS_DIR], [cli.USER_SCENARIOS_DIR])
-    names = {f.relative_to(cli.SCENARIOS_DIR).as_posix() for f in files}
+    files = discover([library.SCENARIOS_DIR], [library.USER_SCENARIOS_DIR])
+    names = {f.relative_to(library.SCENARIOS_DIR).as_posix() for f in files}
     assert {"table1_090t_comfortable.toml", "rejected_takeoff_90t.toml"} <= names
     assert any(n.startswith("calibration/") for n in names)
     assert not any(n.startswith("user/") for n in names)

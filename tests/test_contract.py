@@ -111,7 +111,7 @@ def test_summary_has_required_keys(ref: dict[str, Any]) -> None:
 
 
 def test_outcome_vocabulary(ref: dict[str, Any]) -> None:
-    from dynamics.takeoff import OUTCOMES
+    from dynamics.recording import OUTCOMES
 
     assert set(OUTCOMES) >= DOCUMENTED_OUTCOMES
     assert ref["outcome"] in OUTCOMES

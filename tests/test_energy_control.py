@@ -10,10 +10,10 @@ from typing import Any
 
 import pytest
 
-from app.energy import fly
 from dynamics.energy_control import EnergyController, EnergyGains
-from dynamics.scenario import derive, load_scenario
+from dynamics.scenario_input import derive, load_scenario
 from dynamics.units import KT_MPS
+from services.energy_tuning import fly
 
 ROOT = Path(__file__).resolve().parent.parent
 

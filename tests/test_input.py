@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+import stat
 import subprocess
 import sys
 from pathlib import Path
@@ -196,7 +198,7 @@ def test_mass_outside_type_range(tmp_path: Path, mass: str) -> None:
 
 @pytest.mark.parametrize("mass", [42000.0, 70000.0])
 def test_mass_type_range_bounds_accepted(mass: float) -> None:
-    from dynamics.scenario import scenario_from_dict
+    from dynamics.scenario_input import scenario_from_dict
 
     sc = scenario_from_dict({"aircraft": "737", "mass": {"gross_kg": mass}})
     assert sc.mass.gross_kg == mass
@@ -262,7 +264,7 @@ def test_out_missing_folder_refused(tmp_path: Path) -> None:
 def test_bad_out_extension_refused_before_the_sim_is_built(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    import dynamics.takeoff
+    import app.run_commands
     from app.cli import main
 
     built: list[object] = []
@@ -272,7 +274,7 @@ def test_bad_out_extension_refused_before_the_sim_is_built(
             built.append(sc)
             raise RuntimeError("the simulation was built")
 
-    monkeypatch.setattr(dynamics.takeoff, "TakeoffSim", NoSim)
+    monkeypatch.setattr(app.run_commands, "prepare", NoSim)
     rc = main(["run", str(ROOT / REFERENCE), "--out", str(tmp_path / "foo.txt")])
     err = capsys.readouterr().err
     assert built == []
@@ -285,3 +287,63 @@ def test_argparse_error_is_exit_2() -> None:
     p = run_cli("run", REFERENCE, "--no-such-option")
     assert p.returncode == 2
     assert p.stdout == ""
+
+
+def test_out_folder_refused_before_running_and_outputs_readable(tmp_path: Path) -> None:
+    """--out naming a folder: exit 2 at once; a written file has ordinary permissions."""
+    d = tmp_path / "d.csv"
+    d.mkdir()
+    p = run_cli("run", "b737_reference", "--out", str(d))
+    assert p.returncode == 2 and "is a folder" in p.stderr
+    f = tmp_path / "ok.csv"
+    assert run_cli("run", "b737_reference", "--out", str(f)).returncode == 0
+    umask = os.umask(0)
+    os.umask(umask)
+    assert stat.S_IMODE(f.stat().st_mode) == 0o666 & ~umask
+
+
+def test_plot_path_refused_before_running(tmp_path: Path) -> None:
+    """transients --plot to a missing folder or a non-HTML name: exit 2 with a message."""
+    for bad in (tmp_path / "missing" / "f.html", tmp_path / "f.png"):
+        p = run_cli("transients", "--plot", str(bad))
+        assert p.returncode == 2 and "--plot" in p.stderr
+
+
+def test_calibrate_refuses_meaningless_sets() -> None:
+    """A hold-out of another procedure, or leave-one-out on one run: exit 2, not a fake score."""
+    one = "scenarios/calibration/cal_085t_comfortable.toml"
+    p = run_cli("calibrate", one, "--correction", "fixed", "--holdout", "table1_090t_energetic")
+    assert p.returncode == 2 and "match no fitting" in p.stderr
+    p = run_cli("calibrate", one, "--correction", "fixed")
+    assert p.returncode == 2 and "at least 2" in p.stderr
+
+
+def test_correction_coefficients_are_typed_fields(tmp_path: Path) -> None:
+    """A coefficient out of its range, not finite, unknown, or not the correction's: refused
+    when the scenario is read, naming the field and what is allowed (the range is the box
+    `calibrate` searches)."""
+    lines = run_bad(tmp_path / "a", "--set", "prediction.coefficients.l1=9.0")
+    assert len(lines) == 1 and lines[0].startswith("error: prediction.coefficients.l1:"), lines
+    assert "-3.0 to 1.0" in lines[0]
+    lines = run_bad(tmp_path / "b", "--set", "prediction.coefficients.beta=nan")
+    assert lines[0].startswith("error: prediction.coefficients.beta:") and "finite" in lines[0]
+    lines = run_bad(tmp_path / "c", "--set", "prediction.coefficients.zz=1.0")
+    assert lines[0].startswith("error: prediction.coefficients.zz: unknown key"), lines
+    assert "e_scale" in lines[0]
+    lines = run_bad(
+        tmp_path / "d",
+        "--set",
+        'prediction.correction="printed"',
+        "--set",
+        "prediction.coefficients.l1=0.5",
+    )
+    assert lines == [
+        "error: prediction.coefficients.l1: not a coefficient of the 'printed' correction; "
+        "given 0.5 (allowed: k0, k1)"
+    ]
+    # no correction named: the defaults file's (energy) decides, checked all the same
+    lines = run_bad(tmp_path / "e", "--set", "prediction.coefficients.k1=1.5")
+    assert lines == [
+        "error: prediction.coefficients.k1: not a coefficient of the 'energy' correction; "
+        "given 1.5 (allowed: l1, l2, beta, delta, delta_t, delta0, e_scale, delta_gear, e_gear, mu)"
+    ]

@@ -13,8 +13,10 @@ import numpy as np
 import pytest
 
 from dynamics.performance import field_length, oei_climb_gradient
-from dynamics.scenario import Scenario, derive
-from dynamics.takeoff import TakeoffSim
+from dynamics.preflight import new_takeoff
+from dynamics.scenario import Scenario
+from dynamics.scenario_input import derive
+from services.takeoff_run import run_scenario
 
 AIRCRAFT = "tu204"
 
@@ -27,7 +29,7 @@ def scenario(**changes: Any) -> Scenario:
 
 @functools.cache
 def _run(key: tuple[tuple[str, Any], ...]) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
-    sim = TakeoffSim(scenario(**dict(key)))
+    sim = new_takeoff(scenario(**dict(key)))
     res = sim.run()
     return res.summary, res.series
 
@@ -212,7 +214,7 @@ def test_nx_is_the_energy_rate_along_the_path() -> None:
 def test_same_scenario_same_summary() -> None:
     """The same scenario and seed give the same summary, bit for bit, wall times aside."""
     sc = scenario(**NOMINAL, weather__turbulence="light", weather__wind_speed_mps=5.0)
-    a, b = TakeoffSim(sc).run().summary, TakeoffSim(sc).run().summary
+    a, b = new_takeoff(sc).run().summary, new_takeoff(sc).run().summary
     a.pop("wall_time_s")
     b.pop("wall_time_s")
     assert a == b
@@ -270,3 +272,14 @@ def test_short_asda_turns_a_stop_into_an_overrun() -> None:
     assert long_["outcome"] == "rejected_stopped"
     assert x_stop > 1000.0
     assert short["outcome"] == "rejected_overrun"
+
+
+def test_crosswind_does_not_count_as_airspeed() -> None:
+    """The pitot reads along the body axis. In a 25 m/s crosswind VR comes 9 % earlier than
+    in still air (the crab turns some wind onto the nose); reading the whole air-velocity
+    magnitude made it 19 % earlier."""
+    still = run_scenario(Scenario()).summary
+    cross = run_scenario(
+        derive(Scenario(), {"weather.wind_speed_mps": 25.0, "weather.wind_from_deg": 90.0})
+    ).summary
+    assert cross["x_vr_m"] == pytest.approx(still["x_vr_m"], rel=0.12)

@@ -12,19 +12,20 @@ from typing import Any
 import numpy as np
 import pytest
 
-from app.debrief import debrief
-from app.runner import RunResult, assess, effective_scenario
 from dynamics.pilot import Phase
-from dynamics.scenario import Scenario, derive
+from dynamics.scenario import Scenario
+from dynamics.scenario_input import derive
 from dynamics.takeoff import TakeoffSim
 from dynamics.units import KT_MPS
 from predictors.advisory import ADVISORY_TEXT
+from services.debrief import debrief
+from services.takeoff_run import RunResult, assess, prepare
 
 
 def new_sim(**settings: Any) -> TakeoffSim:
     """A simulation of the default scenario with dotted-key settings."""
     sc = derive(Scenario(), settings) if settings else Scenario()
-    return TakeoffSim(effective_scenario(sc))
+    return prepare(sc)
 
 
 @dataclass
@@ -254,9 +255,10 @@ def test_trainee_throttle_stops_acting_after_liftoff(energy: bool) -> None:
 def test_debrief_advisory_is_the_one_before_v1() -> None:
     """An engine failed before V1 and the crew went on: the debrief quotes the advisory of
     the last sample before V1, the run's own advisory_at_v1 (not the past-V1 form)."""
-    from app.debrief import debrief
-    from app.runner import run_scenario
-    from dynamics.scenario import Scenario, derive
+    from dynamics.scenario import Scenario
+    from dynamics.scenario_input import derive
+    from services.debrief import debrief
+    from services.takeoff_run import run_scenario
 
     sc = derive(Scenario(), {"failure.engine": 2, "failure.at_speed_kmh": 170.0})
     r = run_scenario(sc)

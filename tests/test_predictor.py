@@ -11,12 +11,11 @@ from typing import Any
 import numpy as np
 import pytest
 
-from app.calibrate import table1
-from app.runner import RunResult, active_time_s, run_scenario
-from dynamics.scenario import Scenario, derive, load_scenario
+from dynamics.scenario import Scenario
+from dynamics.scenario_input import derive, load_scenario
+from dynamics.units import G0_MPS2
 from predictors.correction import Constants, Samples, corrected_distances
 from predictors.energy import (
-    G0_MPS2,
     air_path_to_energy_m,
     decision_point_m,
     distance_to_decision_point_m,
@@ -24,8 +23,10 @@ from predictors.energy import (
     kinematic_ground_distance_m,
     runway_reserve_m,
 )
-from predictors.monitor import MonitorConfig, StreamingPredictor, predict_series
+from predictors.monitor import Monitor, MonitorConfig, active_time_s, predict_series
 from predictors.truth import energy_point_m
+from services.table1 import table1
+from services.takeoff_run import RunResult, event_times_s, run_scenario
 
 ROOT = Path(__file__).resolve().parent.parent
 C = Constants(
@@ -216,8 +217,9 @@ def test_streaming_equals_batch() -> None:
     """The live predictor fed sample by sample gives the batch numbers (1e-9)."""
     r = _run("table1_090t_comfortable")
     ser = r.series
-    t_act = active_time_s(r.summary)
-    sp = StreamingPredictor(r.constants, r.config)
+    t_act = active_time_s(event_times_s(r.summary["events"]))
+    assert t_act is not None
+    sp = Monitor(r.constants, r.config)
     out = []
     for i in range(len(ser["t_s"])):
         if ser["t_s"][i] >= t_act - 1e-9:
@@ -398,8 +400,8 @@ def test_run_json_carries_the_monitor(tmp_path: Path) -> None:
 def test_defaults_file_round_trip_and_scenario_override(tmp_path: Path) -> None:
     """Calibrated coefficients stored per aircraft and procedure read back; a scenario's own
     values override them (one source of truth)."""
-    from app.defaults import prediction_defaults, write_prediction_defaults
-    from app.runner import monitor_config
+    from services.defaults import prediction_defaults, write_prediction_defaults
+    from services.takeoff_run import monitor_config
 
     f = tmp_path / "defaults.toml"
     f.write_text('[prediction.default]\ncorrection = "energy"\n\n[other]\nkeep = 1.0\n')
@@ -412,3 +414,21 @@ def test_defaults_file_round_trip_and_scenario_override(tmp_path: Path) -> None:
     assert monitor_config(sc).correction == "raw"
     sc2 = derive(Scenario(), {"prediction.coefficients": {"delta": 0.01}})
     assert monitor_config(sc2).coefficients["delta"] == 0.01
+
+
+def test_no_advisory_at_v1_when_v1_is_never_reached() -> None:
+    """A rejected takeoff never reaches V1: no advisory or stop margin 'at V1' is invented."""
+    s = run_scenario(load_scenario(ROOT / "scenarios" / "rejected_takeoff_90t.toml")).summary
+    assert s["x_v1_m"] is None
+    assert s["advisory_at_v1"] is None
+    assert s["stop_margin_at_v1_m"] is None
+
+
+def test_failure_after_the_possible_call_is_not_scored() -> None:
+    """The engine fails after X_TVV was called: the truth changed afterwards, not scored."""
+    s = run_scenario(load_scenario(ROOT / "scenarios" / "engine_failure_v1_90t.toml")).summary
+    t_fail = next(e["t_s"] for e in s["events"] if e["name"] == "engine_failure")
+    assert s["x_tvv_m"] is not None and s["x_tvv_m"] < s["x_v1_m"]
+    assert t_fail is not None
+    assert not s["tvv_scored"] and s["tvv_error_m"] is None
+    assert "engine failed after" in s["truth_note"]

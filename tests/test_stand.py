@@ -1,7 +1,7 @@
 """The live stand without a browser: the session, the panel's draft, the scenario library.
 
 The browser shows what these objects compute; here they are checked against the headless run
-(`python -m app run` is `app.runner.run_scenario`).
+(`python -m app run` is `services.takeoff_run.run_scenario`).
 """
 
 from __future__ import annotations
@@ -17,19 +17,20 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from app.library import ScenarioLibrary, scenario_toml
-from app.runner import (
-    Accelerometer,
+from dynamics.accelerometer import Accelerometer
+from dynamics.scenario import Scenario
+from dynamics.scenario_input import ScenarioError, derive, load_scenario
+from predictors.monitor import Monitor, active_time_s
+from services.library import ScenarioLibrary, scenario_toml
+from services.session import MAX_ACCELERATION, LiveRun, StandSession
+from services.takeoff_run import (
     assess,
-    effective_scenario,
+    event_times_s,
     monitor_config,
     monitor_constants,
+    prepare,
     run_scenario,
 )
-from app.session import MAX_ACCELERATION, LiveRun, StandSession
-from dynamics.scenario import Scenario, ScenarioError, derive, load_scenario
-from dynamics.takeoff import TakeoffSim
-from predictors.monitor import StreamingPredictor
 from ui.fields import Draft, panel_fields
 from ui.units import runway_ticks, tick_step
 
@@ -58,17 +59,15 @@ def test_live_run_equals_the_headless_run() -> None:
 def test_chunked_streaming_equals_batch_with_mems_noise() -> None:
     """update_many over uneven slices, with a noisy accelerometer, equals the batch monitor."""
     sc = derive(load_scenario(SCEN / "table1_105t_comfortable.toml"), {"prediction.sensor": "mems"})
-    sim = TakeoffSim(effective_scenario(sc))
+    sim = prepare(sc)
     sim.run()
     r = assess(sim)
     ser = r.series
     acc = Accelerometer(sim.sc)
     nxm = np.array([acc.measure(float(v)) for v in ser["nx"]])
     assert np.array_equal(nxm, ser["nx_measured"])  # the same draws in the same order
-    sp = StreamingPredictor(monitor_constants(sim), monitor_config(sim.sc))
-    from app.runner import active_time_s
-
-    t_act = active_time_s(r.summary)
+    sp = Monitor(monitor_constants(sim.sc, sim.data), monitor_config(sim.sc))
+    t_act = active_time_s(event_times_s(r.summary["events"]))
     rng = np.random.default_rng(3)
     i, outs = 0, []
     n = len(ser["t_s"])

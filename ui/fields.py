@@ -12,31 +12,15 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
-from dynamics.scenario import Scenario, ScenarioError, field_range, scenario_from_dict
+from dynamics.atmosphere import isa_temperature_k
+from dynamics.catalog import aircraft_type
+from dynamics.scenario import Scenario
+from dynamics.scenario_fields import choices, field_range
+from dynamics.scenario_input import ScenarioError, get_dotted, scenario_from_dict, set_dotted
+from services.energy_tuning import present_gains
+from services.takeoff_run import monitor_config
 
 Kind = Literal["number", "dropdown", "checkbox"]
-
-
-def get_dotted(data: dict[str, Any], path: str) -> Any:
-    """The value at a dotted key of a nested dict, or None."""
-    cur: Any = data
-    for p in path.split("."):
-        if not isinstance(cur, dict) or p not in cur:
-            return None
-        cur = cur[p]
-    return cur
-
-
-def set_dotted(data: dict[str, Any], path: str, value: Any) -> None:
-    """Set a dotted key of a nested dict (None removes it: the model's default applies)."""
-    parts = path.split(".")
-    cur = data
-    for p in parts[:-1]:
-        cur = cur.setdefault(p, {})
-    if value is None:
-        cur.pop(parts[-1], None)
-    else:
-        cur[parts[-1]] = value
 
 
 @dataclass
@@ -71,7 +55,7 @@ class FieldSpec:
         if self.write is not None:
             self.write(draft, value)
         else:
-            set_dotted(draft, self.key, value)
+            set_dotted(draft, self.key, value, remove_none=True)
 
     def range_text(self) -> str:
         """The allowed range declared on the scenario field, as text ("" if none)."""
@@ -87,6 +71,8 @@ _TRIGGER_KEYS = {
     "at position, m": "failure.at_position_m",
 }
 TEMP_MODES = ("ISA deviation", "OAT")
+CORRECTION_ORDER = tuple(reversed(choices("prediction.correction")))
+"""The corrections as the panel lists them: the stand's own first, the raw formula last."""
 
 
 def _temp_mode_read(d: dict[str, Any], _e: Scenario | None) -> str:
@@ -95,8 +81,6 @@ def _temp_mode_read(d: dict[str, Any], _e: Scenario | None) -> str:
 
 def _isa_c(d: dict[str, Any]) -> float:
     """ISA temperature at the draft's airfield elevation, degC."""
-    from dynamics.atmosphere import isa_temperature_k
-
     elev = get_dotted(d, "airfield.elevation_m")
     return isa_temperature_k(float(elev) if isinstance(elev, int | float) else 0.0) - 273.15
 
@@ -107,12 +91,12 @@ def _temp_mode_write(d: dict[str, Any], v: Any) -> None:
     dev = get_dotted(d, "weather.isa_dev_c")
     if v == "OAT" and oat is None:
         dev_c = float(dev) if isinstance(dev, int | float) else 0.0
-        set_dotted(d, "weather.oat_c", round(_isa_c(d) + dev_c, 2))
-        set_dotted(d, "weather.isa_dev_c", None)
+        set_dotted(d, "weather.oat_c", round(_isa_c(d) + dev_c, 2), remove_none=True)
+        set_dotted(d, "weather.isa_dev_c", None, remove_none=True)
     elif v != "OAT" and oat is not None:
         oat_c = float(oat) if isinstance(oat, int | float) else _isa_c(d)
-        set_dotted(d, "weather.isa_dev_c", round(oat_c - _isa_c(d), 2))
-        set_dotted(d, "weather.oat_c", None)
+        set_dotted(d, "weather.isa_dev_c", round(oat_c - _isa_c(d), 2), remove_none=True)
+        set_dotted(d, "weather.oat_c", None, remove_none=True)
 
 
 def _temp_read(d: dict[str, Any], _e: Scenario | None) -> float:
@@ -125,9 +109,9 @@ def _temp_read(d: dict[str, Any], _e: Scenario | None) -> float:
 
 def _temp_write(d: dict[str, Any], v: Any) -> None:
     if get_dotted(d, "weather.oat_c") is not None:
-        set_dotted(d, "weather.oat_c", v)
+        set_dotted(d, "weather.oat_c", v, remove_none=True)
     else:
-        set_dotted(d, "weather.isa_dev_c", v)
+        set_dotted(d, "weather.isa_dev_c", v, remove_none=True)
 
 
 def _engine_read(d: dict[str, Any], _e: Scenario | None) -> str:
@@ -137,13 +121,13 @@ def _engine_read(d: dict[str, Any], _e: Scenario | None) -> str:
 
 def _engine_write(d: dict[str, Any], v: Any) -> None:
     e = ENGINE_OPTIONS.index(v) if v in ENGINE_OPTIONS else 0
-    set_dotted(d, "failure.engine", e or None)
+    set_dotted(d, "failure.engine", e or None, remove_none=True)
     if not e:  # no failure: no trigger left to check
         for key in (*_TRIGGER_KEYS.values(), "failure.at_v1"):
-            set_dotted(d, key, None)
+            set_dotted(d, key, None, remove_none=True)
         return
     if e and _trigger_read(d, None) == "at V1" and not get_dotted(d, "failure.at_v1"):
-        set_dotted(d, "failure.at_v1", True)
+        set_dotted(d, "failure.at_v1", True, remove_none=True)
 
 
 def _trigger_read(d: dict[str, Any], _e: Scenario | None) -> str:
@@ -161,12 +145,12 @@ def _trigger_write(d: dict[str, Any], v: Any) -> None:
     if v == _trigger_read(d, None) and (v == "at V1") == bool(get_dotted(d, "failure.at_v1")):
         return
     for key in (*_TRIGGER_KEYS.values(), "failure.at_v1"):
-        set_dotted(d, key, None)
+        set_dotted(d, key, None, remove_none=True)
     if v == "at V1":
         if get_dotted(d, "failure.engine"):
-            set_dotted(d, "failure.at_v1", True)
+            set_dotted(d, "failure.at_v1", True, remove_none=True)
     else:
-        set_dotted(d, _TRIGGER_KEYS[v], TRIGGER_DEFAULTS[v])
+        set_dotted(d, _TRIGGER_KEYS[v], TRIGGER_DEFAULTS[v], remove_none=True)
 
 
 def _trigger_value_read(d: dict[str, Any], _e: Scenario | None) -> float | None:
@@ -180,15 +164,13 @@ def _trigger_value_read(d: dict[str, Any], _e: Scenario | None) -> float | None:
 def _trigger_value_write(d: dict[str, Any], v: Any) -> None:
     name = _trigger_read(d, None)
     if name in _TRIGGER_KEYS:
-        set_dotted(d, _TRIGGER_KEYS[name], v)
+        set_dotted(d, _TRIGGER_KEYS[name], v, remove_none=True)
 
 
 def _correction_read(d: dict[str, Any], e: Scenario | None) -> str:
     v = get_dotted(d, "prediction.correction")
     if v is not None:
         return str(v)
-    from app.runner import monitor_config
-
     return monitor_config(e or Scenario()).correction
 
 
@@ -196,8 +178,6 @@ def _flaps_read(d: dict[str, Any], e: Scenario | None) -> float:
     v = get_dotted(d, "procedure.flaps_deg")
     if v is not None:
         return float(v)
-    from dynamics.catalog import aircraft_type
-
     return float(aircraft_type((e or Scenario()).aircraft).takeoff_flaps_deg)
 
 
@@ -219,8 +199,6 @@ def _coef_field(name: str) -> FieldSpec:
         v = get_dotted(d, key)
         if v is not None:
             return float(v)
-        from app.runner import monitor_config
-
         sc = e or Scenario()
         return float(monitor_config(sc).coefficients.get(name, 0.0))
 
@@ -236,8 +214,6 @@ def _energy_field(name: str, label: str, hint: str) -> FieldSpec:
         v = get_dotted(d, key)
         if v is not None:
             return float(v)
-        from app.energy import present_gains
-
         return float(present_gains(e or Scenario()).get(name, 0.0))
 
     return FieldSpec(key, label, group="Energy control", read=read, step=0.01, hint=hint)
@@ -277,7 +253,7 @@ def panel_fields(aircraft: list[str], coefficient_names: list[str]) -> list[Fiel
             "Turbulence",
             "dropdown",
             group="Climate",
-            options=("none", "light", "moderate", "severe"),
+            options=choices("weather.turbulence"),
         ),
         FieldSpec("weather.gust_mps", "Gusts (sigma), m/s", group="Climate", step=0.5),
         FieldSpec("airfield.elevation_m", "Elevation, m", group="Airfield", step=10.0),
@@ -290,7 +266,11 @@ def panel_fields(aircraft: list[str], coefficient_names: list[str]) -> list[Fiel
         ),
         FieldSpec("airfield.runway_heading_deg", "Heading, deg", group="Airfield", step=10.0),
         FieldSpec(
-            "airfield.surface", "Surface", "dropdown", group="Airfield", options=("dry", "wet")
+            "airfield.surface",
+            "Surface",
+            "dropdown",
+            group="Airfield",
+            options=choices("airfield.surface"),
         ),
         FieldSpec("obstacle.height_m", "Obstacle height, m", group="Obstacle", step=5.0),
         FieldSpec(
@@ -301,7 +281,7 @@ def panel_fields(aircraft: list[str], coefficient_names: list[str]) -> list[Fiel
             "Procedure",
             "dropdown",
             group="Procedure",
-            options=("comfortable", "energetic"),
+            options=choices("procedure.style"),
         ),
         FieldSpec("procedure.flaps_deg", "Flaps, deg", group="Procedure", read=_flaps_read),
         FieldSpec(
@@ -309,7 +289,7 @@ def panel_fields(aircraft: list[str], coefficient_names: list[str]) -> list[Fiel
             "V1 rule",
             "dropdown",
             group="Procedure",
-            options=("balanced", "vr_minus_5kt"),
+            options=choices("procedure.v1_rule"),
         ),
         FieldSpec(
             "procedure.climb_speed_increment_kt",
@@ -362,7 +342,7 @@ def panel_fields(aircraft: list[str], coefficient_names: list[str]) -> list[Fiel
             "Correction",
             "dropdown",
             group="Prediction",
-            options=("energy", "fixed", "printed", "raw"),
+            options=CORRECTION_ORDER,
             read=_correction_read,
         ),
         *[_coef_field(n) for n in coefficient_names],
@@ -371,7 +351,7 @@ def panel_fields(aircraft: list[str], coefficient_names: list[str]) -> list[Fiel
             "Accelerometer",
             "dropdown",
             group="Prediction",
-            options=("ideal", "mems"),
+            options=choices("prediction.sensor"),
         ),
         FieldSpec("sim.seed", "Seed", group="Prediction", step=1.0),
     ]

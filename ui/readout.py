@@ -10,7 +10,7 @@ import html
 import math
 from typing import Any
 
-from app.session import Frame
+from services.session import Frame
 from ui.scene import EXAGGERATION
 from ui.units import System, fmt_length, fmt_speed
 

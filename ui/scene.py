@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 import viser
 
-from app.session import Frame
+from services.session import Frame
 from ui.units import System, fmt_length, length_unit, runway_ticks
 
 EXAGGERATION = 5.0

@@ -2,29 +2,46 @@
 statistical campaign on the draft scenario, follow its progress, read its plots and numbers,
 and browse the earlier campaigns of the results database.
 
-The numbers are `app.campaign.stats_summary` of the stored trials, nothing recomputed here;
-the campaign itself runs in a child process (`ui.stats_job`). One `StatsController` per stand
-polls the campaign, the database and the summaries in a thread of its own (4 Hz), never in
-the publish loop; one `StatsView` per browser shows them. Setting up and starting is the
-operator's; choosing a campaign to look at and the zone bounds are each browser's own.
+The numbers are `services.stats_campaign.stats_summary` of the stored trials, nothing
+recomputed here; the campaign itself runs in a child process (`services.campaign_job`). One
+`StatsController` per stand polls the campaign, the database and the summaries in a thread of
+its own (4 Hz), never in the publish loop; one `StatsView` per browser shows them, as the HTML
+blocks and plots of ui/stats_html.py. Setting up and starting is the operator's; choosing a
+campaign to look at and the zone bounds are each browser's own. The controller sees the stand
+through `StatsHost` (its draft scenario and its browsers' tabs); a view gets its browser's
+client and a guard that lets only the operator's clicks through.
 """
 
 from __future__ import annotations
 
 import html
-import itertools
 import math
 import threading
 import time
+from collections.abc import Callable
+from contextlib import AbstractContextManager
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol
 
 import viser
 
-from ui.stats_job import MAX_TRIALS, CampaignJob, JobStatus, check_setup, max_workers
-
-if TYPE_CHECKING:
-    from ui.stand import ClientView, StandServer
+from dynamics.scenario_fields import choices, field_range
+from services.campaign_job import CampaignJob, JobStatus
+from services.limits import BROWSER_CAMPAIGN
+from services.results import ResultsDB
+from services.series_campaign import series_claims, series_table
+from services.stats_campaign import StatsOptions, stats_summary
+from ui.fields import Draft
+from ui.stats_html import (
+    campaign_label,
+    cdf_figure,
+    density_figure,
+    progress_html,
+    series_html,
+    summary_html,
+    zones_figure,
+)
+from ui.stats_setup import check_setup, max_workers
 
 POLL_HZ = 4.0
 """How often the controller reads the campaign's progress and refreshes the panels, per s."""
@@ -33,238 +50,27 @@ LIST_EVERY_S = 5.0
 CHOOSE = "(choose a campaign)"
 SUMMARY_CACHE = 16
 
-
-def _f(v: Any, nd: int = 2) -> str:
-    """A number for the table (a dash when missing or not finite)."""
-    if v is None or not isinstance(v, int | float) or not math.isfinite(v):
-        return "&#x2014;"
-    return f"{v:.{nd}f}"
+Guard = Callable[[Any, Callable[[Any], None]], None]
+"""guard(event, callback): calls callback(event) when the event's browser is the operator."""
 
 
-def _duration(s: float | None) -> str:
-    if s is None or not math.isfinite(s):
-        return "&#x2014;"
-    s = max(0.0, s)
-    m, sec = divmod(round(s), 60)
-    h, m = divmod(m, 60)
-    return f"{h}:{m:02d}:{sec:02d}" if h else f"{m}:{sec:02d}"
+class StatsHost(Protocol):
+    """What the Statistics tab needs of the stand: its draft scenario and its browsers' tabs."""
 
+    @property
+    def lock(self) -> AbstractContextManager[Any]:
+        """The stand's lock, held while the draft and its name are read together."""
 
-def campaign_label(c: dict[str, Any]) -> str:
-    """A campaign as the browse list shows it: id, kind, trials, date, scenario."""
-    date = str(c["created_utc"]).replace("T", " ")[:16]
-    return f"{c['id'][:10]} · {c['kind']} · {c['trials']} trials · {date} UTC · {c['scenario']}"
+    @property
+    def draft(self) -> Draft:
+        """The scenario being edited in the panel, which a new campaign runs on."""
 
+    @property
+    def loaded_name(self) -> str:
+        """The draft's name (of the file it was loaded from, or as saved)."""
 
-def progress_html(st: JobStatus) -> str:
-    """The running (or last) campaign's progress: done/total, trials per second, time left."""
-    if st.state == "idle":
-        return (
-            '<div id="st-progress" data-state="idle" data-done="0" data-total="0" '
-            'style="padding:0 0.75em">'
-            "No campaign started from this stand yet.</div>"
-        )
-    pct = 100.0 * st.done / st.total if st.total else 0.0
-    colour = {"failed": "#c62828", "stopped": "#ef6c00", "done": "#2e7d32"}.get(st.state, "#1565c0")
-    word = {
-        "starting": "STARTING",
-        "running": "RUNNING",
-        "done": "DONE",
-        "stopped": "STOPPED",
-        "failed": "FAILED",
-    }[st.state]
-    seed = f"seed {st.seed}" + (" (drawn)" if st.seed_drawn else "")
-    rate = f"{st.trials_per_s:.1f} trials/s" if st.trials_per_s else "&#x2014; trials/s"
-    left = f"{_duration(st.time_left_s)} left" if st.active else f"took {_duration(st.elapsed_s)}"
-    o = st.options
-    opts = (
-        f"mass 3σ {o.get('mass_3sigma_pct')} %, CG 3σ {o.get('cg_3sigma_pct')} %, "
-        f"{o.get('dist')}, {st.workers} worker{'s' if st.workers != 1 else ''}"
-    )
-    msg = (
-        f'<div id="st-progress-msg" style="color:{colour}">&#x26A0; {html.escape(st.message)}</div>'
-        if st.message
-        else ""
-    )
-    return (
-        f'<div id="st-progress" data-state="{st.state}" data-done="{st.done}" '
-        f'data-total="{st.total}" data-failures="{st.failures}" data-campaign="{st.campaign_id}" '
-        f'data-seed="{st.seed}" style="padding:0 0.75em">'
-        f"<div><b>{word}</b> campaign {html.escape(st.campaign_id[:10])} on "
-        f"{html.escape(st.scenario)}, {seed}</div>"
-        f'<div style="background:#e0e0e0;height:12px;border-radius:3px;margin:3px 0">'
-        f'<div style="width:{pct:.1f}%;background:{colour};height:12px;border-radius:3px"></div></div>'
-        f'<div><span id="st-done">{st.done} / {st.total}</span> trials ({pct:.0f} %) · '
-        f'<span id="st-rate">{rate}</span> · <span id="st-left">{left}</span> · '
-        f'<span id="st-failures">{st.failures} failed</span></div>'
-        f'<div style="color:#555;font-size:0.9em">{html.escape(opts)}</div>{msg}</div>'
-    )
-
-
-def summary_html(summary: dict[str, Any], partial_note: str = "") -> str:
-    """The statistical module's table: moments with bootstrap 95 % intervals, zones, verdicts."""
-    rows = []
-    names = {
-        "mean": ("mean", "m"),
-        "std": ("std", "m"),
-        "skewness": ("skewness", ""),
-        "kurtosis": ("excess kurtosis", ""),
-    }
-    for key, (label, unit) in names.items():
-        m = summary[key]
-        rows.append(
-            f'<tr><td style="padding:1px 6px 1px 0">{label}</td>'
-            f'<td id="st-{key}" data-value="{m["value"]!r}" style="font-weight:600;'
-            f'text-align:right">{_f(m["value"])}{" " + unit if unit else ""}</td>'
-            f'<td style="padding-left:6px;color:#555">{_f(m["ci_low"])} to {_f(m["ci_high"])}</td></tr>'
-        )
-    differs = summary["kurtosis_differs_from_normal"]
-    se = summary["kurtosis_se_normal"]
-    verdict = (
-        f'<div id="st-kurt-normal" data-differs="{str(bool(differs)).lower()}">Excess kurtosis '
-        f"{'<b>differs</b> from' if differs else 'is <b>not distinguishable</b> from'} a normal "
-        f"distribution (|{_f(summary['kurtosis']['value'])}| against 1.96 × its standard error "
-        f"{_f(se, 3)} for {summary['trials']} normal samples).</div>"
-    )
-    z = summary.get("zones")
-    zone_rows = ""
-    if z:
-        b = z["bounds"]
-        spans = [
-            f"&lt; {b[0]:.1f}",
-            f"{b[0]:.1f} to {b[1]:.1f}",
-            f"{b[1]:.1f} to {b[2]:.1f}",
-            f"{b[2]:.1f} to {b[3]:.1f}",
-            f"&gt; {b[3]:.1f}",
-        ]
-        zone_rows = "".join(
-            f"<tr><td>{html.escape(lab)}</td><td>{span} m</td>"
-            f'<td style="text-align:right">{c}</td><td style="text-align:right">{100 * fr:.1f} %</td></tr>'
-            for lab, span, c, fr in zip(
-                z["labels"], spans, z["counts"], z["fractions"], strict=True
-            )
-        )
-        sb = z["sigma_bounds"]
-        zone_rows = (
-            f'<div style="margin-top:4px">Zones around the mean at ±{sb[3]:g} σ and ±{sb[2]:g} σ:</div>'
-            f'<table id="st-zones" style="font-size:0.9em">{zone_rows}</table>'
-        )
-    outcomes = ", ".join(f"{k} {v}" for k, v in sorted(summary["outcomes"].items()))
-    note = (
-        f'<div style="color:#ef6c00">&#x26A0; {html.escape(partial_note)}</div>'
-        if partial_note
-        else ""
-    )
-    return (
-        f'<div id="st-summary" data-campaign="{html.escape(summary["campaign"])}">'
-        f"<div><b>X_TVV error</b>, campaign {html.escape(summary['campaign'][:10])} "
-        f"({html.escape(str(summary['scenario']))}, seed {summary['seed']})</div>{note}"
-        f'<div id="st-counts">{summary["scored"]} scored of {summary["stored"]} stored, '
-        f"{summary['failed']} failed; {html.escape(outcomes)}</div>"
-        '<table style="border-collapse:collapse"><tr><td></td><td style="text-align:right">'
-        'value</td><td style="padding-left:6px">bootstrap 95 % CI</td></tr>'
-        f"{''.join(rows)}</table>{verdict}"
-        f'<div style="color:#555;font-size:0.9em">Paper: {html.escape(summary["paper"]["note"])}</div>'
-        f"{zone_rows}</div>"
-    )
-
-
-def series_html(camp_id: str, claims: dict[str, Any], rows: int) -> str:
-    """A series campaign: the paper's claims checked on its points (plots: the report)."""
-    names = {
-        "beyond_1500_m_energy_before_vr": "obstacle beyond 1500 m: energy sufficient before VR",
-        "beyond_2000_m_from_the_start": "obstacle beyond 2000 m: practically from the start",
-    }
-    body = "".join(
-        f"<tr><td>{html.escape(names.get(k, k))}</td><td style='text-align:right'>"
-        f"{c['held']} / {c['points']}</td><td><b>{'holds' if c['holds'] else 'does not hold'}</b>"
-        "</td></tr>"
-        for k, c in claims.items()
-    )
-    return (
-        f'<div id="st-series" data-campaign="{html.escape(camp_id)}"><b>Series</b> {html.escape(camp_id[:10])}, '
-        f"{rows} points stored. The paper's claims on the all-engine points:"
-        f"<table>{body}</table><div style='color:#555'>series: see report "
-        f"(<code>python -m app campaign series --plot FILE.html</code>).</div></div>"
-    )
-
-
-def density_figure(summary: dict[str, Any]) -> Any:
-    """Histogram of the X_TVV error (probability density) with its kernel estimate."""
-    import plotly.graph_objects as go
-
-    fig = go.Figure()
-    h = summary["histogram"]
-    if h["edges"]:
-        e = h["edges"]
-        centres = [(a + b) / 2 for a, b in itertools.pairwise(e)]
-        fig.add_trace(
-            go.Bar(
-                x=centres,
-                y=h["density"],
-                width=[b - a for a, b in itertools.pairwise(e)],
-                name="histogram",
-                marker_color="#90caf9",
-            )
-        )
-    if summary["kde"]["x"]:
-        fig.add_trace(
-            go.Scatter(
-                x=summary["kde"]["x"],
-                y=summary["kde"]["density"],
-                name="kernel density",
-                line={"color": "#0d47a1", "width": 2},
-            )
-        )
-    return _layout(fig, "Probability density of the X_TVV error", "error, m", "density, 1/m")
-
-
-def cdf_figure(summary: dict[str, Any]) -> Any:
-    """The empirical distribution function of the X_TVV error."""
-    import plotly.graph_objects as go
-
-    fig = go.Figure(
-        go.Scatter(
-            x=summary["cdf"]["x"],
-            y=summary["cdf"]["F"],
-            mode="lines",
-            line={"shape": "hv", "color": "#1b5e20", "width": 2},
-            name="F",
-        )
-    )
-    return _layout(fig, "Distribution function", "error, m", "F")
-
-
-def zones_figure(summary: dict[str, Any]) -> Any:
-    """The paper's 5-zone histogram: counts below, in and above the centre zone."""
-    import plotly.graph_objects as go
-
-    z = summary.get("zones") or {"labels": [], "counts": []}
-    fig = go.Figure(
-        go.Bar(
-            x=z["labels"],
-            y=z["counts"],
-            text=z["counts"],
-            marker_color=["#ef9a9a", "#ffcc80", "#a5d6a7", "#ffcc80", "#ef9a9a"][
-                : len(z["labels"])
-            ],
-        )
-    )
-    return _layout(fig, "5-zone histogram", "zone", "trials")
-
-
-def _layout(fig: Any, title: str, x: str, y: str) -> Any:
-    fig.update_layout(
-        title={"text": title, "font": {"size": 13}},
-        margin={"l": 50, "r": 10, "t": 36, "b": 40},
-        height=250,
-        showlegend=False,
-        template="plotly_white",
-        bargap=0.05,
-    )
-    fig.update_xaxes(title_text=x)
-    fig.update_yaxes(title_text=y)
-    return fig
+    def stats_views(self) -> list[StatsView]:
+        """Every connected browser's Statistics tab."""
 
 
 def _set(handle: Any, value: Any) -> None:
@@ -272,11 +78,18 @@ def _set(handle: Any, value: Any) -> None:
     handle.value = value
 
 
+def _hint(name: str, paper: float) -> str:
+    """A campaign option's range as the panel states it, with the paper's value."""
+    rng = field_range((name,), root=StatsOptions)
+    lo, hi = rng if rng is not None else ("?", "?")
+    return f"allowed {lo:g} to {hi:g} (the paper: {paper:g})"
+
+
 class StatsController:
     """The stand's statistics: the campaign job, the database and the summaries (one thread)."""
 
-    def __init__(self, app: StandServer, db_path: Path) -> None:
-        self.app = app
+    def __init__(self, host: StatsHost, db_path: Path) -> None:
+        self.host = host
         self.db_path = db_path
         self.job = CampaignJob(db_path)
         self.db: Any = None
@@ -296,8 +109,6 @@ class StatsController:
         self._thread.start()
 
     def _open_db(self) -> None:
-        from app.results import ResultsDB
-
         try:
             self.db = ResultsDB(self.db_path)
             self.db_error = ""
@@ -325,15 +136,17 @@ class StatsController:
         setup, problems = check_setup(**values)
         if setup is None:
             return "; ".join(problems)
-        with self.app.lock:
-            d = self.app.draft
+        with self.host.lock:
+            d = self.host.draft
             if not d.valid or d.scenario is None:
                 return "the draft scenario has problems (see the Scenario tab); no campaign started"
             sc = d.scenario
-            name = self.app.loaded_name
+            name = self.host.loaded_name
         with self._lock:
             try:
-                msg = self.job.start(sc.model_dump_json(), name, setup)
+                msg = self.job.start(
+                    sc.model_dump_json(), name, setup.options, setup.seed, setup.workers
+                )
             except Exception as exc:  # a bad draft or options: a message, not a crash
                 msg = f"cannot start the campaign: {type(exc).__name__}: {exc}"
             if msg:
@@ -351,7 +164,7 @@ class StatsController:
 
     # --- the thread ------------------------------------------------------------------------
     def _views(self) -> list[StatsView]:
-        return [v.stats for v in list(self.app.views.values()) if getattr(v, "stats", None)]
+        return self.host.stats_views()
 
     def _loop(self) -> None:
         period = 1.0 / POLL_HZ
@@ -438,8 +251,6 @@ class StatsController:
             return self._summaries[key]
         out: tuple[str, dict[str, Any] | None]
         try:
-            from app.campaign import series_claims, series_table, stats_summary
-
             camp = self.db.campaign(cid) if self.db is not None else None
             if camp is None:
                 out = (f"&#x26A0; campaign {html.escape(cid)} is not in {self.db_path}", None)
@@ -478,10 +289,9 @@ class StatsController:
 class StatsView:
     """One browser's Statistics tab (built inside the tab's context)."""
 
-    def __init__(self, ctrl: StatsController, view: ClientView) -> None:
+    def __init__(self, ctrl: StatsController, client: viser.ClientHandle, guard: Guard) -> None:
         self.ctrl = ctrl
-        self.view = view
-        self.client = view.client
+        self.client = client
         self.selected: str | None = None
         self.zones: tuple[float, float] = (1.0, 2.0)
         self.shown: tuple[Any, ...] | None = None
@@ -490,17 +300,27 @@ class StatsView:
         g = self.client.gui
         with g.add_folder("New campaign", expand_by_default=True):
             self.scenario_md = g.add_markdown("")
+            paper = StatsOptions()  # the paper's test, and each option's range
             self.trials = g.add_number(
-                "Trials", 1000, step=1, hint=f"allowed 1 to {MAX_TRIALS} (the paper: 1000)"
+                "Trials",
+                paper.trials,
+                step=1,
+                hint=f"allowed 1 to {BROWSER_CAMPAIGN.max_trials} (the paper: {paper.trials})",
             )
             self.mass = g.add_number(
-                "Mass 3σ, % of nominal", 5.0, step=0.5, hint="allowed 0 to 30 (the paper: 5)"
+                "Mass 3σ, % of nominal",
+                paper.mass_3sigma_pct,
+                step=0.5,
+                hint=_hint("mass_3sigma_pct", paper.mass_3sigma_pct),
             )
             self.cg = g.add_number(
-                "CG 3σ, % of nominal", 10.0, step=0.5, hint="allowed 0 to 60 (the paper: 10)"
+                "CG 3σ, % of nominal",
+                paper.cg_3sigma_pct,
+                step=0.5,
+                hint=_hint("cg_3sigma_pct", paper.cg_3sigma_pct),
             )
             self.dist = g.add_dropdown(
-                "Distribution", ("normal", "uniform"), initial_value="normal"
+                "Distribution", choices("dist", root=StatsOptions), initial_value=paper.dist
             )
             self.seed = g.add_text("Seed (empty: random)", "")
             self.workers = g.add_number(
@@ -522,8 +342,8 @@ class StatsView:
             self.zone_msg = g.add_markdown("", visible=False)
             self.result = g.add_html("")
             self.plot_folder = g.add_folder("Plots", expand_by_default=True, visible=False)
-        self.start_btn.on_click(lambda e: view._guard(e, self._on_start))
-        self.stop_btn.on_click(lambda e: view._guard(e, self._on_stop))
+        self.start_btn.on_click(lambda e: guard(e, self._on_start))
+        self.stop_btn.on_click(lambda e: guard(e, self._on_stop))
         self.pick.on_update(self._on_pick)
         self.inner.on_update(self._on_zones)
         self.outer.on_update(self._on_zones)
@@ -599,13 +419,13 @@ class StatsView:
 
     def tick(self) -> None:
         """Refresh the line about the draft scenario the next campaign would use."""
-        d = self.ctrl.app.draft
+        d = self.ctrl.host.draft
         sc = d.scenario
         if not d.valid or sc is None:
             text = "&#x26A0; The draft scenario has problems (see the Scenario tab)."
         else:
             text = (
-                f"On the draft scenario (Scenario tab): **{self.ctrl.app.loaded_name}**, "
+                f"On the draft scenario (Scenario tab): **{self.ctrl.host.loaded_name}**, "
                 f"{sc.mass.gross_kg / 1000:.1f} t, CG {sc.mass.cg_mac:.3f} MAC, "
                 f"{sc.procedure.style}."
             )

@@ -1,7 +1,10 @@
 """One takeoff with its monitor: the simulation, the prediction and the truth, composed.
 
-Used by the command line, the Table-1 and calibration commands, campaigns and the tests:
-the physics (dynamics/) and the method (predictors/) meet only here.
+Used by the command line, the Table-1 and calibration commands, campaigns, the API and the
+tests: the physics (dynamics/) and the method (predictors/) meet here. Every run goes the
+same way: `effective_scenario` (the defaults file's energy gains and prediction coefficients
+put into the scenario), `prepare` (its takeoff data and the simulation, refusing bad input
+before anything runs), the run, then `assess` (the monitor over the run, and its truth).
 """
 
 from __future__ import annotations
@@ -12,18 +15,21 @@ from typing import Any
 
 import numpy as np
 
-from app.defaults import prediction_defaults
+from dynamics.accelerometer import Accelerometer
 from dynamics.atmosphere import GAMMA_AIR, R_AIR_JKGK, tas_from_cas_mps
+from dynamics.environment import Environment
+from dynamics.preflight import prepare_takeoff
 from dynamics.scenario import Scenario
-from dynamics.takeoff import TakeoffSim
+from dynamics.scenario_input import derive
+from dynamics.takeoff import ENERGY_GAIN_NAMES, TakeoffSim
+from dynamics.takeoff_data import TakeoffData
+from dynamics.units import G0_MPS2
+from predictors.advisory import ADVISORY_TEXT, NO_GO, NO_GO_DEFICIT
 from predictors.correction import Constants
-from predictors.monitor import MonitorConfig, Prediction, predict_series
+from predictors.monitor import MonitorConfig, Prediction, active_time_s, predict_series
 from predictors.truth import Truth, rms, truth_from_run
-
-MEMS_BIAS_MG = 1.0
-"""A good MEMS accelerometer after calibration: bias sigma, mg (drawn once per run)."""
-MEMS_NOISE_MG = 2.0
-"""Per-sample noise at 15 Hz including runway vibration, mg."""
+from services.defaults import energy_defaults, prediction_defaults
+from services.provenance import code_version
 
 
 @dataclass
@@ -38,104 +44,84 @@ class RunResult:
     config: MonitorConfig
 
 
-def monitor_config(sc: Scenario) -> MonitorConfig:
-    """The monitor settings of a scenario: its own values over the defaults file."""
-    d = prediction_defaults(sc.aircraft, sc.procedure.style)
+def effective_scenario(sc: Scenario) -> Scenario:
+    """The scenario as flown: the defaults file's energy gains and prediction correction and
+    coefficients (for its aircraft and procedure) where the scenario sets none; idempotent.
+
+    ScenarioError when the scenario's coefficients are not those of the correction in effect.
+    """
+    style = sc.procedure.style
+    fill: dict[str, Any] = {
+        f"energy_control.{k}": v
+        for k, v in energy_defaults(sc.aircraft, style).items()
+        if k in ENERGY_GAIN_NAMES and getattr(sc.energy_control, k) is None
+    }
+    d = prediction_defaults(sc.aircraft, style)
     p = sc.prediction
     correction = p.correction or d.get("correction", "energy")
     coef = dict(d.get("coefficients", {})) if correction == d.get("correction") else {}
-    coef.update(p.coefficients)
-    return MonitorConfig(correction, coef, p.filter_tau_s, p.persistence_s)
+    coef.update(p.coefficients.given())
+    if p.correction != correction:
+        fill["prediction.correction"] = correction
+    if coef != p.coefficients.given():
+        fill["prediction.coefficients"] = coef
+    return derive(sc, fill) if fill else sc
 
 
-def monitor_constants(sim: TakeoffSim) -> Constants:
-    """What the monitor knows before the roll: the card's speeds as TAS, the geometry."""
-    e = sim.env
-    tas = lambda v: tas_from_cas_mps(v, e.p_pa, e.t_k)  # noqa: E731
-    return Constants(
-        v1_tas_mps=tas(sim.speeds.v1_mps),
-        vr_tas_mps=tas(sim.speeds.vr_mps),
-        v2_tas_mps=tas(sim.speeds.v2_mps),
-        h_obs_m=sim.h_obs_m,
-        l_obs_m=sim.sc.obstacle.distance_m,
-        runway_length_m=sim.x_end_m,
-        sound_speed_mps=math.sqrt(GAMMA_AIR * R_AIR_JKGK * e.t_k),
-        asda_end_m=sim.x_asda_m,
-        braking_decel_mps2=(
-            sim.card.braking_decel_mps2
-            if sim.card is not None and sim.card.braking_decel_mps2
-            else 0.8 * e.braking_mu * 9.80665
-        ),
-        nx_expected=sim.card.nx_profile if sim.card is not None else (),
+def monitor_config(sc: Scenario) -> MonitorConfig:
+    """The monitor settings of a scenario as flown (its own values over the defaults file)."""
+    p = effective_scenario(sc).prediction
+    return MonitorConfig(
+        p.correction or "energy", p.coefficients.given(), p.filter_tau_s, p.persistence_s
     )
 
 
-class Accelerometer:
-    """The measured n_x sample by sample: ideal, or MEMS bias + white noise (seeded).
-
-    measured_nx draws the same numbers in the same order over a whole run at once.
-    """
-
-    def __init__(self, sc: Scenario) -> None:
-        p = sc.prediction
-        self.active = not (
-            p.sensor == "ideal" and p.sensor_bias_mg is None and p.sensor_noise_mg is None
-        )
-        bias_mg = (
-            p.sensor_bias_mg
-            if p.sensor_bias_mg is not None
-            else (MEMS_BIAS_MG if p.sensor == "mems" else 0.0)
-        )
-        self.noise_g = (
-            p.sensor_noise_mg
-            if p.sensor_noise_mg is not None
-            else (MEMS_NOISE_MG if p.sensor == "mems" else 0.0)
-        ) * 1e-3
-        self.rng = np.random.default_rng([sc.sim.seed, 0xACCE1])
-        self.uniform = p.sensor_dist == "uniform"
-        self.bias_g = float(self.draws(1, bias_mg * 1e-3)[0]) if self.active else 0.0
-
-    def draws(self, n: int, sigma: float) -> np.ndarray:
-        """n zero-mean draws of standard deviation sigma, normal or uniform as the sensor says."""
-        if self.uniform:
-            half = math.sqrt(3.0) * sigma
-            return self.rng.uniform(-half, half, size=n)
-        return self.rng.normal(0.0, sigma, size=n)
-
-    def measure(self, nx_true: float) -> float:
-        """One measured sample of n_x from the true one, g."""
-        if not self.active:
-            return nx_true
-        if self.uniform:  # scalar draws: the same numbers as draws(n), without an array
-            half = math.sqrt(3.0) * self.noise_g
-            return nx_true + self.bias_g + float(self.rng.uniform(-half, half))
-        return nx_true + self.bias_g + float(self.rng.normal(0.0, self.noise_g))
+def monitor_constants(sc: Scenario, data: TakeoffData) -> Constants:
+    """What the monitor knows before the roll: the card's speeds as TAS, the geometry."""
+    e = Environment.from_scenario(sc)
+    tas = lambda v: tas_from_cas_mps(v, e.p_pa, e.t_k)  # noqa: E731
+    card = data.card
+    a = sc.airfield
+    return Constants(
+        v1_tas_mps=tas(data.speeds.v1_mps),
+        vr_tas_mps=tas(data.speeds.vr_mps),
+        v2_tas_mps=tas(data.speeds.v2_mps),
+        h_obs_m=sc.obstacle.height_m,
+        l_obs_m=sc.obstacle.distance_m,
+        runway_length_m=a.tora_eff_m,
+        sound_speed_mps=math.sqrt(GAMMA_AIR * R_AIR_JKGK * e.t_k),
+        asda_end_m=a.asda_eff_m,
+        braking_decel_mps2=(
+            card.braking_decel_mps2
+            if card is not None and card.braking_decel_mps2
+            else 0.8 * e.braking_mu * G0_MPS2
+        ),
+        nx_expected=card.nx_profile if card is not None else (),
+    )
 
 
-def measured_nx(sc: Scenario, nx_true: np.ndarray) -> np.ndarray:
-    """The accelerometer's n_x over a whole run: ideal, or a MEMS unit with a per-run bias and
-    white noise (seeded), the same draws as Accelerometer.measure sample by sample."""
-    acc = Accelerometer(sc)
-    if not acc.active:
-        return nx_true
-    return nx_true + acc.bias_g + acc.draws(len(nx_true), acc.noise_g)
+def event_times_s(events: list[dict[str, Any]]) -> dict[str, float]:
+    """The time of each event of a run, by name, s."""
+    return {str(e["name"]): float(e["t_s"]) for e in events}
 
 
-BRAKE_RELEASE_SETTLE_S = 0.3
-"""After a brake release at takeoff thrust the wheels take a moment to roll free, s."""
+def prepare(sc: Scenario) -> TakeoffSim:
+    """The simulation of a scenario as flown, ready to run; ScenarioError or ValueError (a CG
+    the loading cannot reach) on bad input, before anything runs."""
+    eff = effective_scenario(sc)
+    return TakeoffSim(eff, prepare_takeoff(eff))
 
 
-def active_time_s(summary: dict[str, Any]) -> float:
-    """When the monitor starts judging: takeoff thrust set with the brakes released, s.
+def with_provenance(summary: dict[str, Any], sc: Scenario) -> dict[str, Any]:
+    """A run's summary with the code version and the seed it ran with."""
+    return {**summary, "code_version": code_version(), "seed": sc.sim.seed}
 
-    For a rolling start that is the thrust-set moment; for a standing start (brakes held at
-    takeoff thrust) it is the brake release plus BRAKE_RELEASE_SETTLE_S.
-    """
-    ev = {e["name"]: e["t_s"] for e in summary["events"]}
-    if "thrust_set" not in ev:
-        return math.inf
-    t_ts, t_br = ev["thrust_set"], ev.get("brake_release", 0.0)
-    return t_ts if t_ts > t_br else t_br + BRAKE_RELEASE_SETTLE_S
+
+def run_scenario(sc: Scenario) -> RunResult:
+    """Simulate a scenario headless (defaults file applied) and assess its monitor."""
+    sim = prepare(sc)
+    sim.run()
+    return assess(sim)
 
 
 def _r(v: float | None, n: int = 3) -> float | None:
@@ -148,16 +134,17 @@ def assess(sim: TakeoffSim) -> RunResult:
     res = sim.result()
     s = res.summary
     ser = res.series
-    c = monitor_constants(sim)
+    c = monitor_constants(sc, sim.data)
     cfg = monitor_config(sc)
-    t_act = active_time_s(s)
-    nx_meas = measured_nx(sc, ser["nx"])
+    nx_meas = Accelerometer(sc).measure_all(ser["nx"])
+    t_act = active_time_s(event_times_s(s["events"]))
     pred = predict_series(c, ser, nx_meas, t_act, cfg)
-    i_act = int(np.searchsorted(ser["t_s"], t_act - 1e-9))
-    x_act = float(ser["x_m"][min(i_act, len(ser["x_m"]) - 1)]) if math.isfinite(t_act) else 0.0
-    truth = truth_from_run(s, c.l_obs_m, x_act, c.runway_length_m)
     x = ser["x_m"]
     act = pred.active > 0.5
+    # where judging starts: a true decision point before it is "possible from the start"
+    judged = np.flatnonzero(act)
+    x_act = float(x[judged[0]]) if len(judged) else (float(x[-1]) if t_act is not None else 0.0)
+    truth = truth_from_run(s, c.l_obs_m, x_act, c.runway_length_m)
     # V1 / VR distance errors: predicted minus the actual remaining ground distance
     err_v1 = np.where(
         act & (x < (truth.x_v1_m or -np.inf)),
@@ -228,8 +215,6 @@ def assess(sim: TakeoffSim) -> RunResult:
 
 def _advisory_summary(pred: Prediction, ser: dict[str, np.ndarray], c: Constants) -> dict[str, Any]:
     """The advisory at V1 (the decision), and where it first said NO-GO before V1."""
-    from predictors.advisory import ADVISORY_TEXT, NO_GO, NO_GO_DEFICIT
-
     adv = pred.advisory
     before = (pred.active > 0.5) & (ser["tas_mps"] < c.v1_tas_mps)
     idx = np.nonzero(before)[0]
@@ -244,25 +229,3 @@ def _advisory_summary(pred: Prediction, ser: dict[str, np.ndarray], c: Constants
         if at_v1 is not None
         else None,
     }
-
-
-def effective_scenario(sc: Scenario) -> Scenario:
-    """The scenario with the defaults file's energy gains where the scenario sets none."""
-    from app.defaults import energy_defaults
-    from dynamics.scenario import derive
-    from dynamics.takeoff import ENERGY_GAIN_NAMES
-
-    d = energy_defaults(sc.aircraft, sc.procedure.style)
-    fill = {
-        f"energy_control.{k}": v
-        for k, v in d.items()
-        if k in ENERGY_GAIN_NAMES and getattr(sc.energy_control, k) is None
-    }
-    return derive(sc, fill) if fill else sc
-
-
-def run_scenario(sc: Scenario) -> RunResult:
-    """Simulate a scenario headless (defaults file applied) and assess its monitor."""
-    sim = TakeoffSim(effective_scenario(sc))
-    sim.run()
-    return assess(sim)

@@ -1,14 +1,32 @@
-"""Writing a run's time series: CSV or Parquet, atomically, with provenance."""
+"""Writing results: files atomically, a run's time series as CSV or Parquet with provenance, values
+as strict JSON."""
 
 from __future__ import annotations
 
 import json
+import math
 import os
 import tempfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+
+def jsonable(v: Any) -> Any:
+    """A value as strict JSON takes it: NaN and infinities as null, numpy scalars and arrays as
+    Python ones, tuples as lists."""
+    if isinstance(v, dict):
+        return {str(k): jsonable(x) for k, x in v.items()}
+    if isinstance(v, list | tuple):
+        return [jsonable(x) for x in v]
+    if isinstance(v, np.ndarray):
+        return jsonable(v.tolist())
+    if isinstance(v, np.generic):
+        v = v.item()
+    if isinstance(v, float) and not math.isfinite(v):
+        return None
+    return v
 
 
 class OutputError(Exception):

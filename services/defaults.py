@@ -1,10 +1,12 @@
-"""The defaults file (app/defaults.toml): coefficients per aircraft and procedure."""
+"""The defaults file (services/defaults.toml): coefficients and gains per aircraft and procedure."""
 
 from __future__ import annotations
 
 import tomllib
 from pathlib import Path
 from typing import Any
+
+from services.output import write_file_atomic
 
 DEFAULTS_PATH = Path(__file__).resolve().parent / "defaults.toml"
 
@@ -112,6 +114,4 @@ def _write(data: dict[str, Any], path: Path) -> None:
             emit(top, table)
     text = "\n".join(lines) + "\n"
     tomllib.loads(text)  # never write what cannot be read back
-    from app.output import write_file_atomic
-
     write_file_atomic(path, text)

@@ -1,6 +1,6 @@
 """The debrief of one takeoff: what the pilot (trainee or automation) did and what it gave.
 
-A pure function of a run's assessed summary and series (`app.runner.assess`): the rotation
+A pure function of a run's assessed summary and series (`services.takeoff_run.assess`): the rotation
 speed against VR, where the takeoff became possible (the monitor's X_TVV and the true
 decision point), the decision taken (continue or reject) and when, what the advisory said at
 that moment, and the outcome; plus short sentences for the trainee (kt and m; SI inside).
@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from dynamics.pilot import Phase
-from dynamics.takeoff import PHASE_CODES
+from dynamics.recording import PHASE_CODES
 from dynamics.units import KT_MPS
 from predictors.advisory import (
     ADVISORY_TEXT,
@@ -40,7 +40,7 @@ OUTCOME_TEXT = {
     "runway_excursion": "ran off the side of the runway",
     "timeout": "no outcome within the time limit",
 }
-"""Plain words for the outcomes of dynamics.takeoff.OUTCOMES."""
+"""Plain words for the outcomes of dynamics.recording.OUTCOMES."""
 
 
 def _kt(v_mps: float) -> float:

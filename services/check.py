@@ -1,8 +1,8 @@
 """Scenario checks: run scenario files headless and hold each summary to its [expect] table.
 
-`python -m app check [PATH ...] [--junit FILE]` (see `app/cli.py`): every scenario under the
+`python -m app check [PATH ...] [--junit FILE]` (see `app/run_commands.py`): every scenario under the
 paths, in parallel processes, one line each, JUnit XML for CI. A file's `[expect]` table
-(`dynamics.scenario.Expect`) names the outcome, flags and bounds on summary figures; a file
+(`dynamics.expect.Expect`) names the outcome, flags and bounds on summary figures; a file
 without one passes when its run completes without diverging. A file that does not validate,
 or a run that raises, is a failure with its message, never a crash of the command.
 """
@@ -21,10 +21,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
 
-from dynamics.scenario import Bound, Expect, ScenarioError, load_scenario_dict, scenario_from_dict
-
-DIVERGED_OUTCOMES = ("diverged",)
-"""Outcomes that fail a scenario with no expected outcome (as campaigns count them)."""
+from dynamics.expect import Bound, Expect
+from dynamics.recording import FAILED_OUTCOMES
+from dynamics.scenario_input import ScenarioError, load_scenario_dict, scenario_from_dict
+from services.output import write_file_atomic
+from services.takeoff_run import run_scenario
 
 
 def _kind_of(annotation: Any) -> str:
@@ -86,7 +87,7 @@ def evaluate(expect: Expect | None, summary: Mapping[str, Any]) -> list[Miss]:
     if expect is not None and expect.outcome is not None:
         if outcome != expect.outcome:
             out.append(Miss("outcome", outcome, f"expected {expect.outcome!r}{why}"))
-    elif outcome in DIVERGED_OUTCOMES or outcome is None:
+    elif outcome in FAILED_OUTCOMES or outcome is None:
         out.append(Miss("outcome", outcome, f"expected a run that does not diverge{why}"))
     if expect is None:
         return out
@@ -156,8 +157,6 @@ def check_file(path: str) -> CaseResult:
     except ScenarioError as exc:
         return done(status="fail", kind="invalid", messages=list(exc.problems))
     try:
-        from app.runner import run_scenario
-
         summary = run_scenario(sc).summary
     except Exception as exc:  # a run that raises is this scenario's failure, not the command's
         return done(status="fail", kind="error", messages=[f"{type(exc).__name__}: {exc}"])
@@ -295,8 +294,6 @@ def junit_tree(results: list[CaseResult], total_time_s: float) -> ET.ElementTree
 
 def write_junit(results: list[CaseResult], path: Path, total_time_s: float) -> None:
     """Write the JUnit XML file atomically (its folder created if missing)."""
-    from app.output import write_file_atomic
-
     path.parent.mkdir(parents=True, exist_ok=True)
     buf = io.BytesIO()
     junit_tree(results, total_time_s).write(buf, encoding="utf-8", xml_declaration=True)

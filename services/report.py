@@ -3,11 +3,16 @@
 from __future__ import annotations
 
 import html
+import json
 from pathlib import Path
 from typing import Any
 
-from app.output import write_file_atomic
-from app.results import Campaign, ResultsDB
+import plotly.graph_objects as go
+from plotly.subplots import make_subplots
+
+from services.output import write_file_atomic
+from services.results import Campaign, ResultsDB
+from services.series_campaign import claim_lines, series_claims, series_figure, series_table
 
 
 def _table(rows: list[tuple[str, str]]) -> str:
@@ -20,9 +25,6 @@ def _table(rows: list[tuple[str, str]]) -> str:
 
 def report_html(db: ResultsDB, camp: Campaign, summary: dict[str, Any]) -> str:
     """The report's HTML: provenance, moments with intervals, density, CDF, zones, inputs."""
-    import plotly.graph_objects as go
-    from plotly.subplots import make_subplots
-
     rows = [r for r in db.trials(camp.id) if r["status"] == "ok"]
     err = [r["outputs"]["tvv_error_m"] for r in rows if r["outputs"].get("tvv_error_m") is not None]
     mass = [
@@ -117,8 +119,6 @@ def report_html(db: ResultsDB, camp: Campaign, summary: dict[str, Any]) -> str:
 
 def _random_factors(camp: Campaign) -> str:
     """The nominal scenario's [random] table as one line (beyond mass and CG)."""
-    import json
-
     table = json.loads(camp.scenario_json).get("random") or {}
     parts = [f"{k}: sigma {v['sigma']:g} {v['kind']}" for k, v in sorted(table.items()) if v]
     return "; ".join(parts) or "none beyond mass and CG"
@@ -126,8 +126,6 @@ def _random_factors(camp: Campaign) -> str:
 
 def series_report_html(db: ResultsDB, camp: Campaign) -> str:
     """A series campaign's report: provenance, the claims checked, the plot, every point."""
-    from app.campaign import claim_lines, series_claims, series_figure, series_table
-
     rows = series_table(db, camp)
     claims = series_claims(rows)
 

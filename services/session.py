@@ -17,39 +17,28 @@ from typing import Any
 
 import numpy as np
 
-from app.runner import (
-    BRAKE_RELEASE_SETTLE_S,
-    Accelerometer,
+from dynamics.accelerometer import Accelerometer
+from dynamics.recording import COLUMN, PHASE_NAMES
+from dynamics.scenario import Scenario
+from dynamics.takeoff import TakeoffSim
+from predictors.advisory import ADVISORY_TEXT
+from predictors.monitor import Monitor, active_time_s
+from services.debrief import debrief
+from services.takeoff_run import (
     RunResult,
     assess,
-    effective_scenario,
+    event_times_s,
     monitor_config,
     monitor_constants,
+    prepare,
 )
-from dynamics.scenario import Scenario
-from dynamics.takeoff import SERIES_COLUMNS, TakeoffSim
-from predictors.advisory import ADVISORY_TEXT
-from predictors.monitor import StreamingPredictor
 
-COL = {k: i for i, k in enumerate(SERIES_COLUMNS)}
 MAX_ACCELERATION = math.inf
 """Time acceleration meaning "as fast as the machine goes"."""
 CHUNK_CONTROL_STEPS = 15
 """Most control steps per slice of the simulation thread when paced (1 s of flight)."""
 FULL_SPEED_CHUNK = 60
 """Control steps per slice at full speed (4 s of flight, a few ms): fewer thread hand-overs."""
-
-
-def live_active_time_s(events: list[dict[str, Any]]) -> float | None:
-    """When the monitor starts judging, once it is known from the events so far, s (else None).
-
-    Same rule as `app.runner.active_time_s`, which sees the whole run.
-    """
-    ev = {e["name"]: float(e["t_s"]) for e in events}
-    if "thrust_set" not in ev or "brake_release" not in ev:
-        return None
-    t_ts, t_br = ev["thrust_set"], ev["brake_release"]
-    return t_ts if t_ts > t_br else t_br + BRAKE_RELEASE_SETTLE_S
 
 
 @dataclass
@@ -75,7 +64,6 @@ class Frame:
     outcome: str | None = None
 
 
-PHASE_NAMES = ("hold", "roll", "rotate", "airborne", "reject", "stopped")
 CALLOUTS = {
     "v1": "V1",
     "vr": "ROTATE",
@@ -101,13 +89,13 @@ class LiveRun:
     error: str | None = None
 
     def __post_init__(self) -> None:
-        self.sc = effective_scenario(self.scenario)
-        self.sim = TakeoffSim(self.sc)
+        self.sim = prepare(self.scenario)
+        self.sc = self.sim.sc  # the scenario as flown (the defaults file's values in it)
         if self.manual:
             self.sim.set_manual(True)
-        self.constants = monitor_constants(self.sim)
+        self.constants = monitor_constants(self.sc, self.sim.data)
         self.config = monitor_config(self.sc)
-        self.predictor = StreamingPredictor(self.constants, self.config)
+        self.predictor = Monitor(self.constants, self.config)
         self.sensor = Accelerometer(self.sc)
         self._fed = 0
         self._t_active: float | None = None
@@ -140,8 +128,6 @@ class LiveRun:
             if not going:
                 self.result = assess(self.sim)
                 if self.manual:
-                    from app.debrief import debrief
-
                     self.debrief = debrief(self.result.summary, self.result.series)
                 if self.frames:
                     self.frames[-1].outcome = self.sim.outcome
@@ -165,14 +151,14 @@ class LiveRun:
             if name == "positive_rate":
                 self._callouts.append(CALLOUTS[name])
         if self._t_active is None:
-            self._t_active = live_active_time_s([e.as_dict() for e in sim.events])
+            self._t_active = active_time_s(event_times_s([e.as_dict() for e in sim.events]))
         prof = sim.pilot.profile
         oei = bool(sim.pilot.failed)
         i0, i1 = self._fed, sim.n_rows
         if i1 <= i0:
             return
         rows = np.asarray([sim.row(i) for i in range(i0, i1)], dtype=float)
-        c = lambda k: rows[:, COL[k]]  # noqa: E731
+        c = lambda k: rows[:, COLUMN[k]]  # noqa: E731
         nxm = np.array([self.sensor.measure(float(v)) for v in c("nx")])
         out = p.update_many(
             c("t_s"),
@@ -189,7 +175,7 @@ class LiveRun:
         callouts = tuple(self._callouts)
         for k in range(i1 - i0):
             r = rows[k]
-            phase = int(r[COL["phase"]])
+            phase = int(r[COLUMN["phase"]])
             airborne = phase == 3
             # on the ground the command is the runway and the rotation speed; in the air the
             # energy control's setpoints (or the climb speed of the simple law)
@@ -206,13 +192,13 @@ class LiveRun:
             reached = bool(out["possible"][k] > 0.5)
             self.frames.append(
                 Frame(
-                    t_s=float(r[COL["t_s"]]),
-                    x_m=float(r[COL["x_m"]]),
-                    h_m=float(r[COL["h_low_m"]]),
-                    cas_mps=float(r[COL["cas_mps"]]),
-                    gs_mps=float(r[COL["gs_mps"]]),
-                    climb_mps=float(r[COL["climb_mps"]]),
-                    theta_deg=float(r[COL["theta_deg"]]),
+                    t_s=float(r[COLUMN["t_s"]]),
+                    x_m=float(r[COLUMN["x_m"]]),
+                    h_m=float(r[COLUMN["h_low_m"]]),
+                    cas_mps=float(r[COLUMN["cas_mps"]]),
+                    gs_mps=float(r[COLUMN["gs_mps"]]),
+                    climb_mps=float(r[COLUMN["climb_mps"]]),
+                    theta_deg=float(r[COLUMN["theta_deg"]]),
                     phase=PHASE_NAMES[phase],
                     x_tvv_m=ev["x_tvv_m"] if reached else None,
                     tvv_reached=reached,
@@ -230,9 +216,6 @@ class LiveRun:
         """The live monitor's own figures (what the indicator showed), for checks against assess()."""
         ev = self.predictor.events()
         return {"x_tvv_m": ev["x_tvv_m"], "possible_from_start": ev["possible_from_start"]}
-
-
-Listener = Callable[[], None]
 
 
 class StandSession:

@@ -21,10 +21,11 @@ from typing import Any
 import numpy as np
 from scipy.optimize import minimize
 
-from app.runner import effective_scenario, run_scenario
 from dynamics.energy_control import EnergyGains, transient_metrics
-from dynamics.scenario import Scenario, derive
+from dynamics.scenario import Scenario
+from dynamics.scenario_input import derive
 from dynamics.units import KT_MPS
+from services.takeoff_run import effective_scenario, run_scenario
 
 TUNED = ("kh", "kv", "k_tp", "k_ep_deg", "capture_lead_s")
 """The gains tune-energy searches (the others keep their values)."""

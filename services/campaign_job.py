@@ -1,19 +1,19 @@
-"""A statistical campaign started from the browser stand, run in a child process.
+"""A statistical campaign run in a child process: the one job of the browser stand and the API.
 
-The campaign runs `app.campaign.run_stats_campaign` in a process of its own
-(`python -m ui.stats_job`, not forked from the stand's threads), so the trials never take the stand's interpreter lock: a
-live takeoff keeps its pace and the publish loop is never blocked. With one worker the child
-runs the trials itself; with more it keeps its own pool. Progress comes back through a
-pipe; a stop request (SIGTERM) is a flag the child checks at every trial (the trials in flight finish
-and are stored, the campaign can be resumed with the same seed). A failure of the campaign,
-or of the child process itself, becomes a message, never an exception in the stand.
+The campaign runs `services.stats_campaign.run_stats_campaign` in a process of its own
+(`python -m services.campaign_job`, not forked from the server's threads), so its trials
+never take the server's interpreter lock: a live takeoff keeps its pace, the API answers,
+the publish loop is never blocked. With one worker the child runs the trials itself; with
+more it keeps its own pool. Progress comes back through a pipe; a stop request (SIGTERM) is
+a flag the child checks at every trial (the trials in flight finish and are stored, the
+campaign can be resumed with the same seed). A failure of the campaign, or of the child
+process itself, becomes a message, never an exception in the server.
 """
 
 from __future__ import annotations
 
 import contextlib
 import json
-import math
 import os
 import queue
 import secrets
@@ -22,111 +22,17 @@ import subprocess
 import sys
 import threading
 import time
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Literal
 
-MAX_TRIALS = 5000
-"""Most trials the browser starts in one campaign (the command line takes more)."""
-SEED_MAX = 2**31 - 2
-"""Largest seed accepted (the campaign's own draw is below 2**31 - 1)."""
+from dynamics.scenario_input import scenario_from_dict
+from services.campaign import campaign_id
+from services.library import ROOT
+from services.results import ResultsDB, utc_now
+from services.stats_campaign import StatsOptions, run_stats_campaign
 
 State = Literal["idle", "starting", "running", "done", "stopped", "failed"]
-
-
-@dataclass(frozen=True)
-class Setup:
-    """What the operator set for a campaign, checked (`check_setup` builds it)."""
-
-    trials: int
-    mass_3sigma_pct: float
-    cg_3sigma_pct: float
-    dist: Literal["normal", "uniform"]
-    seed: int | None
-    workers: int
-
-
-def max_workers() -> int:
-    """Most worker processes the panel offers: the machine's cores."""
-    return max(1, os.cpu_count() or 1)
-
-
-def _number(label: str, raw: Any) -> float:
-    try:
-        v = float(raw)
-    except (TypeError, ValueError):
-        raise ValueError(f"{label}: {raw!r} is not a number") from None
-    if not math.isfinite(v):
-        raise ValueError(f"{label}: {raw!r} is not a finite number")
-    return v
-
-
-def check_setup(
-    trials: Any, mass_3sigma_pct: Any, cg_3sigma_pct: Any, dist: Any, seed: Any, workers: Any
-) -> tuple[Setup | None, list[str]]:
-    """The panel's raw values checked: a Setup, or None and one message per bad field."""
-    from app.campaign import StatsOptions
-
-    problems: list[str] = []
-    vals: dict[str, Any] = {}
-    for key, label, raw, lo, hi, integer in (
-        ("trials", "Trials", trials, 1, MAX_TRIALS, True),
-        ("workers", "Workers", workers, 1, max_workers(), True),
-    ):
-        try:
-            v = _number(label, raw)
-            if integer and v != round(v):
-                raise ValueError(f"{label}: {raw} is not a whole number (allowed: {lo} to {hi})")
-            if not lo <= v <= hi:
-                raise ValueError(f"{label}: {v:g} (allowed: {lo} to {hi})")
-            vals[key] = round(v)
-        except ValueError as exc:
-            problems.append(str(exc))
-    for key, label, raw in (
-        ("mass_3sigma_pct", "Mass 3σ, %", mass_3sigma_pct),
-        ("cg_3sigma_pct", "CG 3σ, %", cg_3sigma_pct),
-    ):
-        try:
-            vals[key] = _number(label, raw)
-        except ValueError as exc:
-            problems.append(str(exc))
-    if dist not in ("normal", "uniform"):
-        problems.append(f"Distribution: {dist!r} (allowed: normal, uniform)")
-    text = str(seed or "").strip()
-    seed_v: int | None = None
-    if text:
-        try:
-            seed_v = int(text)
-        except ValueError:
-            problems.append(
-                f"Seed: {text!r} is not a whole number (allowed: empty or 0 to {SEED_MAX})"
-            )
-        else:
-            if not 0 <= seed_v <= SEED_MAX:
-                problems.append(f"Seed: {seed_v} (allowed: empty or 0 to {SEED_MAX})")
-    if "mass_3sigma_pct" in vals and "cg_3sigma_pct" in vals:
-        # the campaign's own limits, with the panel's names for its fields
-        opt = StatsOptions(
-            trials=1, mass_3sigma_pct=vals["mass_3sigma_pct"], cg_3sigma_pct=vals["cg_3sigma_pct"]
-        )
-        names = {"--mass-3sigma-pct": "Mass 3σ, %", "--cg-3sigma-pct": "CG 3σ, %"}
-        for p in opt.check():
-            for flag, label in names.items():
-                p = p.replace(flag, label)
-            problems.append(p)
-    if problems:
-        return None, problems
-    return (
-        Setup(
-            trials=vals["trials"],
-            mass_3sigma_pct=vals["mass_3sigma_pct"],
-            cg_3sigma_pct=vals["cg_3sigma_pct"],
-            dist=dist,
-            seed=seed_v,
-            workers=vals["workers"],
-        ),
-        [],
-    )
 
 
 @dataclass(frozen=True)
@@ -147,6 +53,7 @@ class JobStatus:
     elapsed_s: float = 0.0
     message: str = ""
     options: dict[str, Any] = field(default_factory=dict)
+    started_utc: str = ""
 
     @property
     def active(self) -> bool:
@@ -155,7 +62,7 @@ class JobStatus:
 
 
 def child_main() -> int:
-    """The child process (`python -m ui.stats_job`): read the job as one JSON line on stdin,
+    """The child process (`python -m services.campaign_job`): read the job as one JSON line on stdin,
     run the campaign, report on a private copy of stdout (JSON lines), end with one final line.
 
     SIGTERM asks it to stop after the trials in flight; a closed pipe (the stand gone) too.
@@ -180,10 +87,6 @@ def child_main() -> int:
 
     try:
         job = json.loads(sys.stdin.readline())
-        from app.campaign import StatsOptions, run_stats_campaign
-        from app.results import ResultsDB
-        from dynamics.scenario import scenario_from_dict
-
         nominal = scenario_from_dict(json.loads(job["scenario_json"]))
         opt = StatsOptions(**job["options"])
 
@@ -199,6 +102,7 @@ def child_main() -> int:
             seed=int(job["seed"]),
             workers=int(job["workers"]),
             progress=progress,
+            on_note=lambda text: say("note", text),
         )
         say("done", camp.id)
     except StoppedError:
@@ -219,29 +123,29 @@ class CampaignJob:
         self._first: tuple[int, float] | None = None  # (done, time) of the first report
         self._last_fail_poll = 0.0
         self._stopping = False
+        self._note = ""  # the campaign's resume note, shown while it runs
         self.status = JobStatus()
 
-    def start(self, scenario_json: str, scenario_name: str, setup: Setup) -> str:
-        """Start the campaign; "" when started, else the reason it cannot start."""
+    def start(
+        self,
+        scenario_json: str,
+        scenario_name: str,
+        options: StatsOptions,
+        seed: int | None,
+        workers: int,
+    ) -> str:
+        """Start the campaign (seed None: one is drawn); "" when started, else why not."""
         if self.status.active:
             return "a campaign is running; stop it or wait for its end"
-        from app.campaign import StatsOptions, campaign_id
-        from dynamics.scenario import scenario_from_dict
-
-        drawn = setup.seed is None
-        seed = secrets.randbelow(2**31 - 1) if setup.seed is None else setup.seed
-        opt = StatsOptions(
-            trials=setup.trials,
-            mass_3sigma_pct=setup.mass_3sigma_pct,
-            cg_3sigma_pct=setup.cg_3sigma_pct,
-            dist=setup.dist,
-        )
-        options = asdict(opt)
+        drawn = seed is None
+        seed = secrets.randbelow(2**31 - 1) if seed is None else seed
+        opts = options.model_dump()
         nominal = scenario_from_dict(json.loads(scenario_json))  # as the child will see it
-        cid = campaign_id(nominal, options, seed, "stats")
+        cid = campaign_id(nominal, opts, seed, "stats")
         self._t0 = time.monotonic()
         self._first = None
         self._stopping = False
+        self._note = ""
         self._lines = queue.Queue()
         self.status = JobStatus(
             state="starting",
@@ -249,24 +153,25 @@ class CampaignJob:
             scenario=scenario_name,
             seed=seed,
             seed_drawn=drawn,
-            workers=setup.workers,
-            total=setup.trials,
-            options=options,
+            workers=workers,
+            total=options.trials,
+            options=opts,
             message="starting the campaign process...",
+            started_utc=utc_now(),
         )
         job = {
             "scenario_json": scenario_json,
-            "options": options,
+            "options": opts,
             "seed": seed,
-            "workers": setup.workers,
+            "workers": workers,
             "db_path": str(self.db_path),
         }
-        root = str(Path(__file__).resolve().parent.parent)
+        root = str(ROOT)
         env = dict(os.environ)
         env["PYTHONPATH"] = os.pathsep.join(p for p in (root, env.get("PYTHONPATH", "")) if p)
         try:
             self._proc = subprocess.Popen(
-                [sys.executable, "-m", "ui.stats_job"],
+                [sys.executable, "-m", "services.campaign_job"],
                 stdin=subprocess.PIPE,
                 stdout=subprocess.PIPE,
                 text=True,
@@ -337,8 +242,11 @@ class CampaignJob:
                     total=total,
                     trials_per_s=rate,
                     time_left_s=(total - done) / rate if rate else None,
-                    message=st.message if self._stopping else "",
+                    message=st.message if self._stopping else self._note,
                 )
+            elif msg[0] == "note":
+                self._note = str(msg[1])
+                st = replace(st, message=st.message if self._stopping else self._note)
             else:
                 final = msg
         if ended and final is None:
@@ -358,7 +266,7 @@ class CampaignJob:
                     campaign_id=text or st.campaign_id,
                     done=st.total,
                     time_left_s=0.0,
-                    message="",
+                    message=self._note,
                 )
             elif kind == "stopped":
                 st = replace(st, state="stopped", time_left_s=None, message=f"stopped: {resume}")
@@ -377,8 +285,6 @@ class CampaignJob:
 
     def failures(self, cid: str) -> int:
         """Stored trials of the campaign that did not end well (diverged or raised)."""
-        from app.results import ResultsDB
-
         try:
             for c in ResultsDB(self.db_path).campaigns():
                 if c["id"] == cid:

@@ -1,4 +1,4 @@
-"""`python -m app calibrate` and `python -m app table1`."""
+"""`python -m app calibrate`: fit the corrections on runs, score them on fitting and held-out runs."""
 
 from __future__ import annotations
 
@@ -8,33 +8,18 @@ from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from typing import Any
 
-from app.runner import RunResult, active_time_s, monitor_config, run_scenario
-from dynamics.scenario import Scenario
+from dynamics.scenario import CORRECTIONS, NEUTRAL_COEFFICIENTS, Scenario
 from predictors.calibration import CalibrationRun, fit, tvv_error_m
-from predictors.correction import CORRECTIONS, DEFAULT_COEFFICIENTS
-from predictors.monitor import make_samples
-
-PAPER_TABLE1 = [
-    # mass t, style, X_V1, X_TVV, lead, error (paper's Table 1)
-    (70, "comfortable", 1037.65, 752.36, 285.29, -0.81),
-    (70, "energetic", 602.15, 154.05, 448.10, 2.87),
-    (90, "comfortable", 1066.63, 909.27, 157.35, -0.78),
-    (90, "energetic", 784.36, 133.18, 651.18, 0.37),
-    (105, "comfortable", 1268.55, 1213.41, 55.14, -5.42),
-    (105, "energetic", 1201.15, 957.15, 244.00, -0.23),
-]
+from services.takeoff_run import RunResult, monitor_config, run_scenario
 
 
 def to_calibration_run(r: RunResult) -> CalibrationRun:
     """The monitor's inputs of a finished run, for fitting."""
-    s = r.summary
-    t_ts = active_time_s(s)
-    smp = make_samples(r.series, r.series["nx_measured"], r.config.filter_tau_s, t_ts)
     return CalibrationRun(
-        name=s["scenario"],
+        name=r.summary["scenario"],
         c=r.constants,
-        smp=smp,
-        t_thrust_set_s=t_ts,
+        smp=r.prediction.samples,
+        active=r.prediction.active,
         x_dp_true_m=r.truth.x_dp_true_m,
         x_v1_true_m=r.truth.x_v1_m,
         possible_from_start=r.truth.possible_from_start,
@@ -135,7 +120,7 @@ def calibrate(
             coef = fit(kind, fr)
             before = score(
                 before_cfg.correction,
-                {**DEFAULT_COEFFICIENTS[before_cfg.correction], **before_cfg.coefficients},
+                {**NEUTRAL_COEFFICIENTS[before_cfg.correction], **before_cfg.coefficients},
                 fr,
                 pers,
             )
@@ -180,44 +165,6 @@ def calibrate(
             }
         )
     return out
-
-
-def table1(scenarios: list[Scenario]) -> list[dict[str, Any]]:
-    """Rerun the paper's Table 1 on our model, rows beside the paper's figures."""
-    with ProcessPoolExecutor() as ex:
-        results = list(ex.map(run_scenario, scenarios))
-    rows = []
-    for sc, r in zip(scenarios, results, strict=True):
-        s = r.summary
-        mass_t = round(sc.mass.gross_kg / 1000.0)
-        paper = next(
-            (p for p in PAPER_TABLE1 if p[0] == mass_t and p[1] == sc.procedure.style), None
-        )
-        rows.append(
-            {
-                "mass_t": mass_t,
-                "style": sc.procedure.style,
-                "x_v1_m": s["x_v1_m"],
-                "x_tvv_m": s["x_tvv_m"],
-                "x_dp_true_m": s["x_dp_true_m"],
-                "lead_m": s["lead_m"],
-                "lead_true_m": s["lead_true_m"],
-                "error_m": s["tvv_error_m"],
-                "possible_from_start": s["possible_from_start"],
-                "truth_possible_from_start": s["truth_possible_from_start"],
-                "correction": s["correction"],
-                "outcome": s["outcome"],
-                "paper": None
-                if paper is None
-                else {
-                    "x_v1_m": paper[2],
-                    "x_tvv_m": paper[3],
-                    "lead_m": paper[4],
-                    "error_m": paper[5],
-                },
-            }
-        )
-    return rows
 
 
 KINDS_ALL = list(CORRECTIONS)

@@ -117,6 +117,26 @@ class ResultsDB:
         r = rows[0]
         return Campaign(r[0], r[1], r[2], r[3], r[4], r[5], json.loads(r[6]), r[7], r[8], r[9])
 
+    def namesakes(self, camp: Campaign) -> list[Campaign]:
+        """Other campaigns of the same kind, scenario name, options and seed: earlier ones a
+        resume was meant for, whose scenario (or its canonical form) has changed since."""
+        with self._conn() as c:
+            rows = c.execute(
+                "SELECT * FROM campaigns WHERE kind = ? AND scenario_name = ? AND seed = ? "
+                "AND options_json = ? AND id != ? ORDER BY created_utc",
+                (
+                    camp.kind,
+                    camp.scenario_name,
+                    camp.seed,
+                    json.dumps(camp.options, sort_keys=True),
+                    camp.id,
+                ),
+            ).fetchall()
+        return [
+            Campaign(r[0], r[1], r[2], r[3], r[4], r[5], json.loads(r[6]), r[7], r[8], r[9])
+            for r in rows
+        ]
+
     def campaigns(self) -> list[dict[str, Any]]:
         """Every campaign with its progress, newest first."""
         with self._conn() as c:

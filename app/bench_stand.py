@@ -1,0 +1,66 @@
+"""The stand's own speed: its takeoff loop against a bare JSBSim loop on the same model, in the
+same process (interleaved, so that the machine's drift does not bias the ratio)."""
+
+from __future__ import annotations
+
+import statistics
+import time
+from typing import Any
+
+from dynamics.preflight import new_takeoff
+from dynamics.scenario import Scenario
+
+
+def bare_us_per_step(sc: Scenario, steps: int) -> float:
+    """Wall time of a bare FGFDMExec.run() loop on the scenario's model (full thrust roll), us/step."""
+    sim = new_takeoff(sc)  # same model, same set-up, then a bare loop
+    fdm = sim.model.fdm
+    for i in range(sim.at.engines):
+        fdm[f"fcs/throttle-cmd-norm[{i}]"] = 1.0
+    fdm["fcs/left-brake-cmd-norm"] = 0.0
+    fdm["fcs/right-brake-cmd-norm"] = 0.0
+    run = fdm.run
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        run()
+    return (time.perf_counter() - t0) / steps * 1e6
+
+
+def run_bench(sc: Scenario, repeats: int = 5) -> dict[str, Any]:
+    """Best-of-N figures, stand and bare loop interleaved: realtime factor, us/step, ratio.
+
+    The machine's speed drifts by tens of percent between seconds here; interleaving the
+    two measurements and taking each one's minimum keeps the ratio honest.
+    """
+    best_wall = float("inf")
+    best_bare = float("inf")
+    steps = 0
+    sim_time = 0.0
+    ratios = []
+    for _ in range(max(1, repeats)):
+        sim = new_takeoff(sc)
+        sim.run()
+        if sim.wall_time_s < best_wall:
+            best_wall = sim.wall_time_s
+            steps = sim.steps
+            sim_time = float(sim.summary()["sim_time_s"])
+        bare_i = bare_us_per_step(sc, min(sim.steps, 8000))
+        best_bare = min(best_bare, bare_i)
+        ratios.append(sim.wall_time_s / max(sim.steps, 1) * 1e6 / bare_i)
+    stand = best_wall / max(steps, 1) * 1e6
+    return {
+        "scenario": sc.name,
+        "sim_time_s": round(sim_time, 3),
+        "steps": steps,
+        "wall_time_s": round(best_wall, 4),
+        "realtime_factor": round(sim_time / best_wall, 1),
+        "stand_us_per_step": round(stand, 2),
+        "bare_jsbsim_us_per_step": round(best_bare, 2),
+        # the median of back-to-back pairs: robust to the machine's drift
+        "ratio_to_bare_jsbsim": round(float(statistics.median(ratios)), 3),
+        "ratio_of_best_times": round(stand / best_bare, 3),
+        "control_rate_hz": round(1.0 / (sc.sim.dt_s * sc.sim.control_every), 1),
+        "record_rate_hz": round(1.0 / (sc.sim.dt_s * sc.sim.record_every), 1),
+        "model_rate_hz": round(1.0 / sc.sim.dt_s, 1),
+        "repeats": repeats,
+    }

@@ -1,0 +1,125 @@
+"""The takeoff data a crew takes into the cockpit: speeds, thrust setting, the data card.
+
+`book_data` computes what needs no flight (the flight-manual speeds with the scenario's
+overrides, the reduced-thrust setting, the true V2 the truth is judged against);
+`dynamics.preflight` adds the balanced-field card, which is flown in the model. A
+`TakeoffSim` is given these data: it does not compute them itself.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Any
+
+from dynamics.atmosphere import tas_from_cas_mps
+from dynamics.catalog import AircraftType, aircraft_type
+from dynamics.environment import Environment
+from dynamics.scenario import Scenario
+from dynamics.speeds import VSpeeds, takeoff_speeds
+from dynamics.thrust import reduced_thrust_fraction, static_thrust_n
+from dynamics.units import KMH_MPS
+
+STOP_ALLOWANCE_S = 2.0
+"""CS 25.109: the time allowance at the speed of a reject, s (2 s of distance added)."""
+
+
+@dataclass(frozen=True)
+class DataCard:
+    """The card of one takeoff (speeds CAS m/s, distances from brake release, m)."""
+
+    v1_mps: float
+    vr_mps: float
+    v2_mps: float
+    vmcg_mps: float
+    v1_rule: str
+    tod_m: float | None  # CS 25.113 distance at the card's V1
+    tod_aeo_m: float | None  # 1.15 x all engines to 35 ft
+    tod_oei_m: float | None  # engine out at V1, to 35 ft
+    asd_m: float | None  # CS 25.109 at the card's V1
+    toda_m: float
+    asda_m: float
+    limiting: str
+    braking_decel_mps2: float | None  # mean deceleration of the stop runs
+    feasible: bool
+    # the n_x the card expects on the roll, all engines: (TAS m/s, n_x) pairs up to lift-off
+    nx_profile: tuple[tuple[float, float], ...] = ()
+
+    def as_dict(self) -> dict[str, Any]:
+        """JSON form, rounded."""
+        out: dict[str, Any] = {}
+        for k, v in self.__dict__.items():
+            if k == "nx_profile":
+                continue
+            out[k] = round(v, 3) if isinstance(v, float) else v
+        return out
+
+
+@dataclass(frozen=True)
+class TakeoffData:
+    """What the crew flies with (speeds CAS m/s) and what the truth is judged against."""
+
+    speeds: VSpeeds  # V1 is the card's when there is one
+    thrust_fraction: float  # takeoff thrust as a fraction of the full rating
+    v2_true_mps: float  # V2 of the mass flown (differs from the card's with wrong data)
+    card: DataCard | None = None
+
+    def with_card(self, card: DataCard) -> TakeoffData:
+        """The same data with a flown card: its V1 replaces the book's."""
+        return replace(self, card=card, speeds=replace(self.speeds, v1_mps=card.v1_mps))
+
+
+def needs_card(sc: Scenario) -> bool:
+    """True when V1 comes from the balanced-field card (no V1 given, balanced rule)."""
+    p = sc.procedure
+    return p.v1_kmh is None and p.v1_rule == "balanced"
+
+
+def flaps_deg(sc: Scenario, at: AircraftType) -> float:
+    """The takeoff flaps flown: the scenario's, else the type's, deg."""
+    f = sc.procedure.flaps_deg
+    return f if f is not None else at.takeoff_flaps_deg
+
+
+def book_speeds(sc: Scenario, env: Environment) -> VSpeeds:
+    """The flight-manual speeds for the mass the crew computes with, the scenario's overrides
+    applied (CAS m/s)."""
+    at = aircraft_type(sc.aircraft)
+    m_for = sc.procedure.speeds_for_mass_kg or sc.mass.gross_kg
+    vs = takeoff_speeds(at, m_for, flaps_deg(sc, at), env.p_pa, env.t_k, sc.mass.cg_mac)
+    p = sc.procedure
+    return replace(
+        vs,
+        v1_mps=p.v1_kmh * KMH_MPS if p.v1_kmh else vs.v1_mps,
+        vr_mps=p.vr_kmh * KMH_MPS if p.vr_kmh else vs.vr_mps,
+        v2_mps=p.v2_kmh * KMH_MPS if p.v2_kmh else vs.v2_mps,
+    )
+
+
+def thrust_fraction(sc: Scenario, env: Environment, speeds: VSpeeds) -> float:
+    """Takeoff thrust as a fraction of the full rating: full (energetic), the scenario's, or
+    the reduced setting for the mass and runway."""
+    if sc.procedure.style == "energetic":
+        return 1.0
+    if sc.procedure.reduced_thrust is not None:
+        return sc.procedure.reduced_thrust
+    t0 = static_thrust_n(sc.aircraft, sc.airfield.elevation_m, env.isa_dev_c, env.qnh_pa)
+    vlof_tas = tas_from_cas_mps(1.08 * speeds.vr_mps, env.p_pa, env.t_k)
+    return reduced_thrust_fraction(
+        sc.mass.gross_kg, t0, vlof_tas, sc.airfield.toda_eff_m, env.rolling_mu
+    )
+
+
+def book_data(sc: Scenario) -> TakeoffData:
+    """The takeoff data that need no flight: book speeds, thrust, the true V2 (no card)."""
+    env = Environment.from_scenario(sc)
+    speeds = book_speeds(sc, env)
+    # the truth judges against the V2 of the mass flown, whatever the card says (wrong
+    # takeoff data: the card's speeds are those of another mass)
+    if sc.procedure.speeds_for_mass_kg and sc.procedure.v2_kmh is None:
+        at = aircraft_type(sc.aircraft)
+        v2_true = takeoff_speeds(
+            at, sc.mass.gross_kg, flaps_deg(sc, at), env.p_pa, env.t_k, sc.mass.cg_mac
+        ).v2_mps
+    else:
+        v2_true = speeds.v2_mps
+    return TakeoffData(speeds, thrust_fraction(sc, env, speeds), v2_true)
