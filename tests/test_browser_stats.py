@@ -7,11 +7,10 @@ shown are checked against `services.campaign.stats_summary` read from the same f
 
 from __future__ import annotations
 
-import shutil
 from pathlib import Path
 from typing import Any
 
-from browser_steps import ARTIFACTS, ROOT, UI_WAIT_MS, choose, set_number, tab
+from browser_steps import ARTIFACTS, UI_WAIT_MS, choose, set_number, tab
 from browser_steps import open_page as _open_page
 from playwright.sync_api import Page, expect
 
@@ -100,8 +99,7 @@ def test_statistics_tab_runs_shows_and_browses_campaigns(browser: Any, tmp_path:
         page.get_by_text("New campaign", exact=True).click()  # fold the set-up for the picture
         page.locator("#st-summary").scroll_into_view_if_needed()
         page.wait_for_timeout(800)
-        page.screenshot(path=str(ARTIFACTS / "stats.png"))
-        shutil.copy(ARTIFACTS / "stats.png", ROOT / "docs" / "stats.png")
+        page.screenshot(path=str(ARTIFACTS / "stats.png"))  # docs/stats.png is copied by hand
         # the read-only browser saw the campaign run but cannot start one
         tab(viewer, "Statistics")
         expect(viewer.locator("#st-progress")).to_have_attribute("data-campaign", cid)
