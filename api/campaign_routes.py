@@ -14,9 +14,11 @@ from fastapi.responses import JSONResponse
 
 from api.campaigns import CampaignBusyError
 from api.context import ApiContext
-from api.errors import body_spec, error_responses
-from api.requests import CampaignEnvelope, CampaignRequest, request_scenario
+from api.errors import BadInputError, body_spec, error_responses
+from api.requests import CampaignEnvelope, CampaignRequest, prefixed, request_scenario
+from dynamics.scenario_input import ScenarioError
 from services.output import jsonable
+from services.takeoff_run import effective_scenario
 
 CAMPAIGN_ID_RE = r"^[0-9a-f]{4,16}$"
 CampaignId = Annotated[
@@ -48,6 +50,10 @@ def campaign_routes(ctx: ApiContext) -> APIRouter:
                 "(run larger campaigns with `python -m app campaign stats`)",
             )
         sc = request_scenario(ctx.library, env)
+        try:
+            effective_scenario(sc)  # its coefficients against the defaults file's correction
+        except ScenarioError as exc:
+            raise BadInputError(prefixed("scenario", exc.problems)) from None
         seed = env.seed if env.seed is not None else secrets.randbelow(2**31 - 1)
         try:
             camp, started = await asyncio.to_thread(campaigns.start, sc, env.options(), seed)

@@ -30,10 +30,12 @@ def problem(message: str) -> dict[str, str]:
 
 
 def bad_input_response(problems: list[str]) -> JSONResponse:
+    """The 422 answer: one {field, message} per problem."""
     return JSONResponse(status_code=422, content={"detail": [problem(p) for p in problems]})
 
 
 def short_repr(v: Any, most: int = 80) -> str:
+    """repr(v), cut to at most `most` characters (for echoing what a client sent)."""
     r = repr(v)
     return r if len(r) <= most else r[: most - 3] + "..."
 
@@ -139,6 +141,7 @@ async def read_json(request: Request, max_bytes: int) -> Any:
 
 
 def error_responses(*codes: int) -> dict[int | str, dict[str, Any]]:
+    """The OpenAPI document's description of each error status a route may answer."""
     text = {
         401: "the operator token is needed (server bound beyond loopback)",
         403: "token refused, or the server is read-only",
@@ -152,6 +155,7 @@ def error_responses(*codes: int) -> dict[int | str, dict[str, Any]]:
 
 
 def body_spec(model: type[BaseModel]) -> dict[str, Any]:
+    """The OpenAPI request body of a route that reads its JSON itself (within the limit)."""
     return {
         "requestBody": {
             "required": True,

@@ -27,6 +27,7 @@ from services.series_campaign import (
     write_series_plot,
 )
 from services.stats_campaign import StatsOptions, run_stats_campaign, sensitivity, stats_summary
+from services.takeoff_run import effective_scenario
 
 FLAGS = {
     "trials": "--trials",
@@ -59,6 +60,7 @@ def cmd_campaign_stats(args: argparse.Namespace) -> int:
         return bad_input(problems)
     try:
         sc = build_scenario(args.scenario, args.set or [])
+        effective_scenario(sc)  # its coefficients against the defaults file's correction
     except ScenarioError as exc:
         return bad_input(exc.problems)
     db = ResultsDB(Path(args.db))
@@ -148,6 +150,7 @@ def cmd_campaign_series(args: argparse.Namespace) -> int:
             failure_speed_kmh=args.failure_speed_kmh,
         )
         sc = build_scenario(args.scenario, args.set or [])
+        effective_scenario(sc)  # its coefficients against the defaults file's correction
     except ScenarioError as exc:
         return bad_input(exc.problems)
     problems = opt.check()

@@ -25,7 +25,7 @@ from dynamics.expect import Bound, Expect
 from dynamics.recording import FAILED_OUTCOMES
 from dynamics.scenario_input import ScenarioError, load_scenario_dict, scenario_from_dict
 from services.output import write_file_atomic
-from services.takeoff_run import run_scenario
+from services.takeoff_run import effective_scenario, run_scenario
 
 
 def _kind_of(annotation: Any) -> str:
@@ -154,6 +154,7 @@ def check_file(path: str) -> CaseResult:
 
     try:
         sc = scenario_from_dict(load_scenario_dict(Path(path)))
+        effective_scenario(sc)  # its coefficients against the defaults file's correction
     except ScenarioError as exc:
         return done(status="fail", kind="invalid", messages=list(exc.problems))
     try:

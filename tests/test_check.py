@@ -223,6 +223,10 @@ def test_invalid_files_fail_without_a_run(tmp_path: Path) -> None:
         "bad_field.toml": ("[mass]\ngross_kg = 1.0\n", "mass.gross_kg:"),
         "bad_expect.toml": ("[expect]\nx_tvv = { min = 1 }\n", "expect: unknown key 'x_tvv'"),
         "min_max.toml": ("[expect]\nlead_m = { min = 3, max = 2 }\n", "min 3 is above max 2"),
+        "coefficient.toml": (
+            "[prediction.coefficients]\nk1 = 1.5\n",
+            "not a coefficient of the 'energy' correction",  # the defaults file's correction
+        ),
     }
     for name, (text, want) in cases.items():
         p = tmp_path / name

@@ -168,6 +168,20 @@ def test_draft_messages_name_the_field_and_the_range() -> None:
     assert d.validate() and d.scenario is not None and d.scenario.mass.gross_kg == 95000.0
 
 
+def test_draft_checks_coefficients_against_the_correction_in_effect() -> None:
+    """A coefficient of another correction shows beside its control, whether the correction
+    is the draft's own or the defaults file's; switching back makes the draft valid."""
+    d = Draft.of(Scenario())
+    spec = next(s for s in panel_fields(["tu204"], ["l1"]) if s.key == "prediction.coefficients.l1")
+    spec.apply(d.data, 0.5)
+    assert d.validate()
+    d.data["prediction"]["correction"] = "fixed"
+    assert not d.validate()
+    assert any("not a coefficient of the 'fixed' correction" in p for p in d.problems_for(spec))
+    d.data["prediction"]["correction"] = "energy"
+    assert d.validate()
+
+
 def test_failure_controls_write_exactly_one_trigger() -> None:
     """Engine, trigger and value controls compose a failure the scenario model accepts."""
     specs = {f.key: f for f in panel_fields(["tu204"], [])}

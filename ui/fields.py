@@ -18,7 +18,7 @@ from dynamics.scenario import Scenario
 from dynamics.scenario_fields import choices, field_range
 from dynamics.scenario_input import ScenarioError, get_dotted, scenario_from_dict, set_dotted
 from services.energy_tuning import present_gains
-from services.takeoff_run import monitor_config
+from services.takeoff_run import effective_scenario, monitor_config
 
 Kind = Literal["number", "dropdown", "checkbox"]
 
@@ -376,7 +376,9 @@ class Draft:
     def validate(self) -> bool:
         """Check the draft with the scenario model; True when it is valid."""
         try:
-            self.scenario = scenario_from_dict(copy.deepcopy(self.data))
+            sc = scenario_from_dict(copy.deepcopy(self.data))
+            effective_scenario(sc)  # its coefficients against the defaults file's correction
+            self.scenario = sc
             self.problems = []
             return True
         except ScenarioError as exc:
