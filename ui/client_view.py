@@ -4,7 +4,7 @@ The tabs are Run (start, time acceleration, readout, run control, charts, replay
 (the draft's fields with their messages, the coefficient searches), Pilot (pilot mode),
 Files (the scenario library) and Statistics (ui/stats_panel.py). Every browser has its own
 panel, units and indicator (ui/indicator_view.py); only the operator's panel is editable
-(ui/operator.py), and the operator's actions go to the stand, seen here through `Stand`.
+(ui/operator_role.py), and the operator's actions go to the stand, seen here through `Stand`.
 """
 
 from __future__ import annotations

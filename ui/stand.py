@@ -4,7 +4,7 @@ One `StandSession` (services/session.py) runs the takeoff; this module only show
 the operator's actions on: the draft scenario the panel edits, starting runs and coefficient
 searches, the replay of the last run, and the publish loop that sends every browser the same
 `Snapshot` 30 times a second. Every browser gets its own panel and view (units, camera;
-ui/client_view.py); one of them is the operator (ui/operator.py), the others see the same run
+ui/client_view.py); one of them is the operator (ui/operator_role.py), the others see the same run
 with a read-only panel.
 """
 
