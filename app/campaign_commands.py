@@ -94,6 +94,10 @@ def cmd_campaign_stats(args: argparse.Namespace) -> int:
         print(f"campaign {camp.id} ({camp.scenario_name}, seed {camp.seed}) in {args.db}")
         print(f"  trials stored {out['stored']}, scored {out['scored']}, failed {out['failed']}")
         print(f"  outcomes {out['outcomes']}")
+        if out["false_nogo"] is not None:
+            print(
+                f"  false NO-GO (before V1, the takeoff then cleared by 35 ft): {out['false_nogo']}"
+            )
         print("  X_TVV error (predicted minus true decision point), bootstrap 95 % intervals:")
         units = {"mean": " m", "std": " m", "skewness": "", "kurtosis": ""}
         names = {"kurtosis": "excess kurtosis"}

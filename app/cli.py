@@ -14,7 +14,13 @@ from app.campaign_commands import (
     cmd_campaign_stats,
     cmd_report,
 )
-from app.fit_commands import cmd_calibrate, cmd_table1, cmd_transients, cmd_tune_energy
+from app.fit_commands import (
+    cmd_accuracy,
+    cmd_calibrate,
+    cmd_table1,
+    cmd_transients,
+    cmd_tune_energy,
+)
 from app.inputs import EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_OK
 from app.run_commands import cmd_check, cmd_list, cmd_run, cmd_schema
 from dynamics.scenario import CORRECTIONS
@@ -253,6 +259,18 @@ def make_parser() -> argparse.ArgumentParser:
     t.add_argument("--set", action="append", metavar="KEY=VALUE")
     t.add_argument("--json", action="store_true")
     t.set_defaults(func=cmd_table1)
+    ac = sub.add_parser("accuracy", help="the call's accuracy by condition, held out")
+    ac.add_argument(
+        "--seeds",
+        type=int,
+        default=400,
+        help="light-turbulence trials per case (moderate: half as many); default 400",
+    )
+    ac.add_argument("--workers", type=int, default=None, help="processes (default: every core)")
+    ac.add_argument("--plot", metavar="FILE.html", help="the error's distribution per condition")
+    ac.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    ac.add_argument("--json", action="store_true")
+    ac.set_defaults(func=cmd_accuracy)
     tr = sub.add_parser("transients", help="the paper's Fig. 4: airborne transients")
     tr.add_argument("--style", choices=choices("procedure.style"), default="comfortable")
     tr.add_argument("--set", action="append", metavar="KEY=VALUE")

@@ -1,5 +1,6 @@
-"""`python -m app calibrate`, `table1`, `transients` and `tune-energy`: the monitor's
-corrections fitted and scored, the paper's Table 1, the energy control's transients and gains."""
+"""`python -m app calibrate`, `table1`, `accuracy`, `transients` and `tune-energy`: the
+monitor's corrections fitted and scored, the paper's Table 1, the accuracy on the held-out
+set, the energy control's transients and gains."""
 
 from __future__ import annotations
 
@@ -7,13 +8,17 @@ import argparse
 import json
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
+from typing import Any
 
 from app.inputs import EXIT_OK, bad_input, scenarios_of
 from dynamics.scenario import CORRECTIONS, Scenario
 from dynamics.scenario_input import ScenarioError
+from services.accuracy import accuracy, accuracy_figure
 from services.calibrate import calibrate
+from services.campaign import tqdm_progress
 from services.defaults import write_energy_defaults, write_prediction_defaults
 from services.energy_tuning import fly, tune, write_plot
+from services.output import jsonable
 from services.table1 import table1
 
 
@@ -190,3 +195,63 @@ def cmd_tune_energy(args: argparse.Namespace) -> int:
             else "  not written" + (" (not better held out)" if args.write else "")
         )
     return EXIT_OK
+
+
+def cmd_accuracy(args: argparse.Namespace) -> int:
+    """The takeoff-possible call's accuracy by condition on the held-out set."""
+    if args.seeds < 2:
+        return bad_input([f"--seeds: {args.seeds} (allowed: 2 or more)"])
+    if args.workers is not None and args.workers < 1:
+        return bad_input([f"--workers: {args.workers} (allowed: 1 or more)"])
+    if args.plot:
+        pp = Path(args.plot)
+        if pp.suffix.lower() not in (".html", ".htm") or not pp.parent.exists() or pp.is_dir():
+            return bad_input([f"--plot {pp}: give an .html file in an existing folder"])
+    progress = None if args.no_progress else tqdm_progress(0)
+    acc = accuracy(args.seeds, max(2, args.seeds // 2), args.workers, progress)
+    if args.plot:
+        accuracy_figure(acc).write_html(args.plot, include_plotlyjs=True)
+    if args.json:
+        print(json.dumps(jsonable(acc.rows)))
+        return EXIT_OK
+    for line in accuracy_lines(acc.rows, args.seeds, max(2, args.seeds // 2)):
+        print(line)
+    if args.plot:
+        print(f"plot: {args.plot}")
+    return EXIT_OK
+
+
+def accuracy_lines(rows: list[dict[str, Any]], light_seeds: int, moderate_seeds: int) -> list[str]:
+    """The accuracy table as text lines, distances in m and call times in s."""
+    f = lambda v: "-" if v is None else f"{v:.1f}"  # noqa: E731
+    out = [
+        "X_TVV error, held out (predicted minus true decision point; the truth in the mean "
+        f"air mass), turbulence {light_seeds} / {moderate_seeds} seeds per case:",
+        f"{'condition':48s} {'scored':>6s} {'mean m':>7s} {'std m':>6s} {'worst m':>8s} "
+        f"{'floor m':>8s} {'std/floor':>9s} {'false NO-GO':>11s}",
+    ]
+    for r in rows:
+        out.append(
+            f"{r['label']:48s} {r['scored']:6d} {f(r['mean_m']):>7s} {f(r['std_m']):>6s} "
+            f"{f(r['worst_m']):>8s} {f(r['floor_std_m']):>8s} {f(r['std_over_floor']):>9s} "
+            f"{r['false_nogo']:11d}"
+        )
+        if r["condition"] in ("light", "moderate"):
+            for case, v in r["per_case"].items():
+                if v["scored"]:
+                    out.append(
+                        f"    {case:44s} {v['scored']:6d} {f(v['mean_m']):>7s} "
+                        f"{f(v['std_m']):>6s} {f(v['worst_m']):>8s} {f(v['floor_std_m']):>8s}"
+                    )
+        if r.get("energy_call_after_failure_s") or r.get("deficit_call_after_failure_s"):
+            out.append(
+                "    after the failure: energy call (L_res < 0) "
+                f"{_span(r.get('energy_call_after_failure_s'))}, NO-GO from the acceleration "
+                f"{_span(r.get('deficit_call_after_failure_s'))}; no energy call in "
+                f"{r.get('no_energy_call', 0)} of {r['trials']}"
+            )
+    return out
+
+
+def _span(v: dict[str, float] | None) -> str:
+    return "-" if v is None else f"{v['min']:.2f}-{v['max']:.2f} s"

@@ -10,7 +10,8 @@ Three candidates between VMCG and VR are flown and the distances interpolated (q
 V1, both are smooth and monotone there); V1 is where the margins to the declared distances
 are equal: ASDA - ASD(V1) = TODA - TOD(V1), capped at VR and floored at VMCG (balanced
 field when TODA = ASDA). The mean braking deceleration of the stop runs is kept for the
-monitor's accelerate-stop prediction.
+monitor's accelerate-stop prediction. The card is computed for the reported conditions: the
+mean wind, no gusts or turbulence.
 """
 
 from __future__ import annotations
@@ -194,11 +195,18 @@ def compute_card(
     )
 
 
+CALM = {"turbulence": "none", "turbulence_seed": 1, "gust_mps": 0.0, "gust_until_m": None}
+"""The card is the crew's: computed for the reported mean wind, without the gusts to come."""
+
+
 def _card_key(sc: Scenario) -> str:
     d = sc.model_dump(mode="json")
-    for k in ("name", "description", "failure", "reject", "prediction", "obstacle"):
+    for k in ("name", "description", "failure", "reject", "prediction", "obstacle", "random"):
         d.pop(k, None)
+    d.pop("expect", None)
     d["procedure"].pop("v1_kmh", None)
+    d["weather"].update(CALM)
+    d["sim"]["seed"] = 0  # the accelerometer's: the card's runs do not read it
     return json.dumps(d, sort_keys=True)
 
 

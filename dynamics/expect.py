@@ -48,6 +48,7 @@ class Expect(Strict):
     truth_possible_from_start: bool | None = None
     truth_possible: bool | None = None
     tvv_scored: bool | None = None
+    false_nogo: bool | None = None
     mass_kg: Bound | None = None
     cg_mac: Bound | None = None
     flaps_deg: Bound | None = None
@@ -67,6 +68,7 @@ class Expect(Strict):
     obstacle_clearance_m: Bound | None = None
     e_req_m: Bound | None = None
     x_energy_m: Bound | None = None
+    x_energy_tas_m: Bound | None = None
     min_speed_after_liftoff_mps: Bound | None = None
     min_speed_after_35ft_mps: Bound | None = None
     max_lateral_deviation_ground_m: Bound | None = None
@@ -78,6 +80,8 @@ class Expect(Strict):
     x_tvv_m: Bound | None = None
     x_dp_true_m: Bound | None = None
     tvv_error_m: Bound | None = None
+    x_dp_true_tas_m: Bound | None = None
+    tvv_error_tas_m: Bound | None = None
     lead_m: Bound | None = None
     lead_true_m: Bound | None = None
     runway_reserve_m: Bound | None = None

@@ -6,6 +6,7 @@ import math
 from dataclasses import dataclass
 from typing import Literal, get_args
 
+from dynamics.air_data import air_data_wind_mps
 from dynamics.energy_height import energy_height_m
 from dynamics.model import State
 from dynamics.pilot import Phase
@@ -56,6 +57,10 @@ SERIES_COLUMNS = (
     "wow_main",
     "gear_pos",
     "phase",
+    "vy_mps",
+    "v_mean_air_mps",
+    "wind_along_mps",
+    "wind_across_mps",
 )
 """The recorded time series, one value per sample (SI; names carry the units)."""
 COLUMN = {k: i for i, k in enumerate(SERIES_COLUMNS)}
@@ -98,8 +103,11 @@ def state_row(
     brake: float,
     pitch_trim: float,
     phase: Phase,
+    v_mean_air_mps: float,
 ) -> tuple[float, ...]:
-    """One recorded sample: the state and the commands, in the order of SERIES_COLUMNS (SI)."""
+    """One recorded sample: the state, the commands, the speed relative to the mean air mass
+    and the air-data wind, in the order of SERIES_COLUMNS (SI)."""
+    wind_along, wind_across = air_data_wind_mps(st)
     return (
         t_s,
         st.x_m,
@@ -130,6 +138,10 @@ def state_row(
         1.0 if st.wow_main else 0.0,
         st.gear_pos,
         float(PHASE_CODES[phase]),
+        st.vy_mps,
+        v_mean_air_mps,
+        wind_along,
+        wind_across,
     )
 
 

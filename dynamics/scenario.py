@@ -159,6 +159,15 @@ class Weather(Strict):
     gust_dist: Distribution = Field(
         default="normal", description="distribution of the gust process's driving noise"
     )
+    gust_until_m: Annotated[
+        float | None,
+        Field(
+            ge=0.0,
+            le=20_000.0,
+            description="the gusts stop at this ground coordinate from brake release, m "
+            "(None: they go on; the floor's re-flight cuts them at the true decision point)",
+        ),
+    ] = None
 
 
 class Obstacle(Strict):
@@ -320,10 +329,15 @@ class PredictionSettings(Strict):
     )
     filter_tau_s: Annotated[
         float, Field(ge=0.0, le=5.0, description="n_x low-pass time constant, s")
-    ] = 0.5
+    ] = 1.0
     persistence_s: Annotated[
         float, Field(ge=0.0, le=5.0, description="D <= 0 must hold this long for X_TVV, s")
     ] = 0.5
+    air_speed: Literal["true", "mean_air"] = Field(
+        default="mean_air",
+        description="the speed the energy is reckoned with: the true airspeed (gusts in it), "
+        "or the speed relative to the mean air mass (the mean wind estimated from air data)",
+    )
     sensor: Literal["ideal", "mems"] = "ideal"
     sensor_bias_mg: Annotated[
         float | None,
@@ -495,8 +509,12 @@ class Scenario(Strict):
         return self
 
     def content_hash(self) -> str:
-        """SHA-256 of the canonical JSON of the scenario, its [expect] left out (16 hex digits)."""
-        data = self.model_dump(mode="json", exclude={"expect"})
+        """SHA-256 of the canonical JSON of the scenario, its [expect] left out (16 hex digits).
+
+        Values not set (None) are left out of the canonical form, so that a new optional field
+        leaves the hash of every scenario that does not use it, and a campaign's id, as it was.
+        """
+        data = self.model_dump(mode="json", exclude={"expect"}, exclude_none=True)
         blob = json.dumps(data, sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(blob.encode()).hexdigest()[:16]
 

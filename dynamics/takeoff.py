@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from dynamics.air_data import mean_air_speed_mps
 from dynamics.atmosphere import tas_from_cas_mps
 from dynamics.catalog import aircraft_type
 from dynamics.energy_control import ClimbProfile, EnergyController, EnergyGains
@@ -138,7 +139,8 @@ class TakeoffSim:
         self._spooldown: int | None = None
         self._airborne_once = False
         self.obstacle_clearance_m: float | None = None
-        self.x_energy_m: float | None = None
+        self.x_energy_m: float | None = None  # the scored truth: relative to the mean air
+        self.x_energy_tas_m: float | None = None  # with the true airspeed (gusts in it)
         self.min_speed_after_liftoff_mps: float | None = None
         self.min_speed_after_35ft_mps: float | None = None
         self.max_abs_y_ground_m = 0.0
@@ -184,6 +186,13 @@ class TakeoffSim:
         self.log.t0_s = st.t_s
         self.idle_n2_pct = st.n2_pct
 
+    def _mean_air_speed_mps(self, st: State) -> float:
+        """The speed relative to the mean air mass (the scenario's mean wind, no gusts), m/s."""
+        e = self.env
+        return mean_air_speed_mps(
+            st.gs_mps, st.vy_mps, st.climb_mps, -e.headwind_mps, -e.crosswind_mps
+        )
+
     # --- running ------------------------------------------------------------------------------
     def _record(
         self, st: State, lever: float, cmd_el: float, cmd_rud: float, cmd_steer: float, brake: float
@@ -192,7 +201,16 @@ class TakeoffSim:
         trim = p.trim if p.trim is not None else 0.0
         self._rows.append(
             state_row(
-                st, st.t_s - self.t0_s, lever, cmd_el, cmd_rud, cmd_steer, brake, trim, p.phase
+                st,
+                st.t_s - self.t0_s,
+                lever,
+                cmd_el,
+                cmd_rud,
+                cmd_steer,
+                brake,
+                trim,
+                p.phase,
+                self._mean_air_speed_mps(st),
             )
         )
 
@@ -356,13 +374,20 @@ class TakeoffSim:
             if st.wow_main and "35ft" in self.log.seen:
                 self._finish("diverged", "settled back onto the ground after 35 ft")
                 return
-        # energy point (truth)
+        # energy point (truth): relative to the mean air mass (scored), and with the true
+        # airspeed, gusts included (today's figure, beside it)
         if self.x_energy_m is None and p.phase != Phase.HOLD:
+            e = energy_height_m(st.h_cg_m, self._mean_air_speed_mps(st))
+            if e >= self.e_req_m:
+                e_prev = energy_height_m(pv.h_cg_m, self._mean_air_speed_mps(pv))
+                self.log.crossing("energy_reached", st, e, e_prev, self.e_req_m)
+                self.x_energy_m = self.log.events[-1].x_m
+        if self.x_energy_tas_m is None and p.phase != Phase.HOLD:
             e = energy_height_m(st.h_cg_m, st.tas_mps)
             if e >= self.e_req_m:
                 e_prev = energy_height_m(pv.h_cg_m, pv.tas_mps)
-                self.log.crossing("energy_reached", st, e, e_prev, self.e_req_m)
-                self.x_energy_m = self.log.events[-1].x_m
+                self.log.crossing("energy_reached_tas", st, e, e_prev, self.e_req_m)
+                self.x_energy_tas_m = self.log.events[-1].x_m
         # ground outcomes
         if p.phase == Phase.STOPPED:
             self.log.log("stopped", st)
@@ -397,7 +422,10 @@ class TakeoffSim:
                 return
         if (
             self.obstacle_clearance_m is not None
-            and (self.x_energy_m is not None or st.x_m > self.x_obs_m + sc.sim.energy_cap_m)
+            and (
+                (self.x_energy_m is not None and self.x_energy_tas_m is not None)
+                or st.x_m > self.x_obs_m + sc.sim.energy_cap_m
+            )
             and st.x_m >= self.x_obs_m + sc.sim.fly_past_obstacle_m
         ):
             self._finish(
@@ -438,9 +466,9 @@ class TakeoffSim:
                 self.trainee.hand_over(st, self.log)
             cmd = p.update(st)
             if self.gust is not None:
-                self.model.set_gust(
-                    *self.gust.step(self.dt_s * every, st.tas_mps, max(0.0, st.h_low_m))
-                )
+                gust = self.gust.step(self.dt_s * every, st.tas_mps, max(0.0, st.h_low_m))
+                until = self.sc.weather.gust_until_m
+                self.model.set_gust(*(gust if until is None or st.x_m < until else (0.0, 0.0)))
             if "rotate" not in self.log.seen and p.phase in (Phase.ROTATE, Phase.AIRBORNE):
                 self.log.log("rotate", st)
             m.command(
@@ -523,6 +551,7 @@ class TakeoffSim:
             "obstacle_clearance_m": r(self.obstacle_clearance_m),
             "e_req_m": r(self.e_req_m),
             "x_energy_m": r(self.x_energy_m),
+            "x_energy_tas_m": r(self.x_energy_tas_m),
             "min_speed_after_liftoff_mps": r(self.min_speed_after_liftoff_mps),
             "min_speed_after_35ft_mps": r(self.min_speed_after_35ft_mps),
             "max_lateral_deviation_ground_m": r(self.max_abs_y_ground_m),

@@ -4,7 +4,9 @@ Stop prediction, if the crew rejected now: X_stop = X + Vg t_r + Vg^2 / (2 a_b),
 CS 25.109 allowance of 2 s (recognition and the configuration change) and a_b the mean
 braking deceleration the model reached on this surface in the data card's stop runs.
 
-Decision logic, per sample once the monitor is judging (speeds compared as true airspeeds):
+Decision logic, per sample once the monitor is judging and the airspeed is valid (from
+AIR_DATA_VALID_MPS, predictors.monitor: at a standstill in gusts or a tailwind the air data
+read the wind, not the aircraft's speed; speeds compared as true airspeeds):
 - below V1:
   - GO         when L_res >= 0: the energy for the obstacle comes before it (at the present,
                corrected rate);

@@ -72,11 +72,17 @@ class Samples:
     clean: Arr | None = (
         None  # 1.0 airborne with the gear up: the measured n_x is the climb-out rate
     )
+    e_cross_m: Arr | None = None  # kinetic energy across the track (crosswind), as a height
 
     @property
     def headwind_mps(self) -> Arr:
         """Headwind estimate V - Vg (the along-runway wind component), m/s."""
         return self.v_tas_mps - self.vg_mps
+
+    @property
+    def e_offset_m(self) -> Arr | float:
+        """The energy that is not along the track (the crosswind's), as a height, m."""
+        return 0.0 if self.e_cross_m is None else self.e_cross_m
 
 
 @dataclass
@@ -101,7 +107,7 @@ def raw_distances(c: Constants, smp: Samples) -> Distances:
     w = smp.headwind_mps
     n = smp.nx_f
     v = smp.v_tas_mps
-    s = ground_path_to_energy_m(smp.h_m, v, n, c.h_obs_m, c.v2_tas_mps, w)
+    s = ground_path_to_energy_m(smp.h_m + smp.e_offset_m, v, n, c.h_obs_m, c.v2_tas_mps, w)
     d_v1 = kinematic_ground_distance_m(c.v1_tas_mps, v, n, w)
     d_vr = kinematic_ground_distance_m(c.vr_tas_mps, v, n, w)
     return Distances(np.atleast_1d(s), np.atleast_1d(d_v1), np.atleast_1d(d_vr))
@@ -188,8 +194,8 @@ def energy_distances(
     d_0 = coef["delta0"]
     e_s = max(coef["e_scale"], 1e-3)
     e_req = required_energy_m(c.h_obs_m, c.v2_tas_mps)
-    e_now = energy_height_m(smp.h_m, v)
-    e_vr = energy_height_m(0.0, vr)
+    e_now = energy_height_m(smp.h_m + smp.e_offset_m, v)
+    e_vr = energy_height_m(np.zeros_like(v) + smp.e_offset_m, np.full_like(v, vr))
     e_from = np.where(before_vr, np.maximum(e_now, e_vr), e_now)
     rem = e_req - e_from
     span = np.maximum(rem, 0.0)

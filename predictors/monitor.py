@@ -6,7 +6,7 @@ is the same driver fed the whole recording at once. The filter, the thrust-level
 takeoff-possible detector, the deficit detector and the rule of when judging starts
 (`active_time_s`) each exist once.
 
-Filtering of n_x: a first-order low-pass with time constant tau (default 0.5 s) against
+Filtering of n_x: a first-order low-pass with time constant tau (default 1 s) against
 spool-up transients, gear bumps and turbulence, restarted from the measured value when
 takeoff thrust is set with the brakes released (the step of n_x at brake release is not a
 transient to smooth). Its lag is accounted for in the `energy` correction (the thrust level
@@ -25,6 +25,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from dynamics.air_data import mean_air_speed_mps
+from dynamics.energy_height import energy_height_m
 from predictors.advisory import DeficitDetector, advisory_codes, stop_point_m
 from predictors.correction import (
     Constants,
@@ -41,6 +43,12 @@ Arr = NDArray[np.float64]
 
 BRAKE_RELEASE_SETTLE_S = 0.3
 """After a brake release at takeoff thrust the wheels take a moment to roll free, s."""
+FAST_TAU_S = 0.25
+"""The n_x filter's fast companion, s (NxFilter)."""
+DROP_G = 0.02
+"""A fall of n_x this much below the slow filter, on the ground, is a loss of thrust, g."""
+AIR_DATA_VALID_MPS = 15.0
+"""Below this true airspeed the air data's wind (speed and direction) is not used, m/s."""
 
 
 def active_time_s(event_times_s: Mapping[str, float]) -> float | None:
@@ -62,32 +70,76 @@ class MonitorConfig:
 
     correction: str = "energy"
     coefficients: dict[str, float] = field(default_factory=dict)
-    filter_tau_s: float = 0.5
+    filter_tau_s: float = 1.0
     persistence_s: float = 0.5
+    air_speed: str = "mean_air"  # or "true": the true airspeed, gusts in it
 
 
 class NxFilter:
-    """First-order causal low-pass of the measured n_x (exact for a piecewise-constant input)."""
+    """First-order causal low-pass of the measured n_x (exact for a piecewise-constant input),
+    with a fast companion that catches a sudden loss of thrust on the ground.
+
+    The slow filter (tau_s) smooths gusts and runway bumps; a fast one (FAST_TAU_S) runs beside
+    it, and when the fast one has fallen DROP_G below the slow one on the ground, the slow one
+    joins it: an engine failure shows at once, while gusts (which move n_x by a few mg; at
+    most 15 mg between the two in moderate turbulence) never trigger it.
+    """
 
     def __init__(self, tau_s: float) -> None:
         self.tau_s = tau_s
         self._y: float | None = None
+        self._fast: float | None = None
         self._t: float | None = None
 
     def restart(self) -> None:
         """Start again from the next sample's value."""
         self._y = None
 
-    def update(self, t_s: float, nx: float) -> float:
+    def update(self, t_s: float, nx: float, on_ground: bool = False) -> float:
         """One sample in (time s, n_x in g), the filtered n_x out."""
-        if self._y is None or self._t is None:
-            self._y = nx
+        if self._y is None or self._t is None or self._fast is None:
+            self._y = self._fast = nx
         else:
+            dt = t_s - self._t
             tau = self.tau_s
-            a = 1.0 - math.exp(-(t_s - self._t) / tau) if tau > 0 else 1.0
+            a = 1.0 - math.exp(-dt / tau) if tau > 0 else 1.0
             self._y = self._y + a * (nx - self._y)
+            b = 1.0 - math.exp(-dt / FAST_TAU_S)
+            self._fast = self._fast + b * (nx - self._fast)
+            if on_ground and self._y - self._fast > DROP_G:
+                self._y = self._fast
         self._t = t_s
         return self._y
+
+
+class MeanWind:
+    """The mean wind from the air data's wind at the aircraft (gusts in it): its mean over the
+    air path flown since the air data are valid, each sample weighted by V dt.
+
+    Gusts are frozen in the air mass and decorrelate over the distance flown through it, so a
+    sample taken faster carries more new information; the mean wind is constant here.
+    """
+
+    def __init__(self, valid_above_mps: float = AIR_DATA_VALID_MPS) -> None:
+        self.valid_above_mps = valid_above_mps
+        self._t: float | None = None
+        self._sum = [0.0, 0.0]
+        self._weight = 0.0
+
+    def update(
+        self, t_s: float, v_tas_mps: float, along_mps: float, across_mps: float
+    ) -> tuple[float, float] | None:
+        """One sample of the air-data wind (runway axes, m/s); the mean so far, or None."""
+        dt = 0.0 if self._t is None else t_s - self._t
+        self._t = t_s
+        if v_tas_mps >= self.valid_above_mps and math.isfinite(along_mps + across_mps):
+            w = v_tas_mps * dt
+            self._sum[0] += along_mps * w
+            self._sum[1] += across_mps * w
+            self._weight += w
+        if self._weight <= 0.0:
+            return None
+        return self._sum[0] / self._weight, self._sum[1] / self._weight
 
 
 class TvvDetector:
@@ -135,6 +187,26 @@ class TvvDetector:
             self.possible_from_start = self._from_start
             return True
         return False
+
+
+@dataclass(frozen=True)
+class AirMotion:
+    """What the monitor needs beyond the along-track motion to reckon in the mean air mass:
+    the lateral ground speed, the climb rate and the air-data wind (runway axes), m/s."""
+
+    vy_mps: Arr
+    climb_mps: Arr
+    wind_along_mps: Arr
+    wind_across_mps: Arr
+
+    @staticmethod
+    def of(series: Mapping[str, Arr]) -> AirMotion | None:
+        """The air motion columns of a recorded series, or None when it has none (a series
+        of an earlier version, or a synthetic one: the true airspeed is used as it is)."""
+        names = ("vy_mps", "climb_mps", "wind_along_mps", "wind_across_mps")
+        if not all(k in series for k in names):
+            return None
+        return AirMotion(*(np.asarray(series[k], dtype=float) for k in names))
 
 
 @dataclass
@@ -195,6 +267,7 @@ class Monitor:
         self.c = c
         self.cfg = cfg
         self.filter = NxFilter(cfg.filter_tau_s)
+        self.wind = MeanWind()
         self.t_thrust_set_s: float | None = None
         self.detector = TvvDetector(cfg.persistence_s)
         self.deficit = DeficitDetector(c.nx_expected)
@@ -223,8 +296,10 @@ class Monitor:
         nx_measured: float,
         on_ground: bool,
         gear_up: bool = False,
+        air: tuple[float, float, float, float] | None = None,
     ) -> dict[str, float]:
-        """One sample in; the present predictions out (SI; inf where unreachable)."""
+        """One sample in; the present predictions out (SI; inf where unreachable). air: the
+        lateral speed, the climb rate and the air-data wind along and across, m/s."""
         one = lambda v: np.array([v], dtype=float)  # noqa: E731
         self.update_many(
             one(t_s),
@@ -235,6 +310,7 @@ class Monitor:
             one(nx_measured),
             one(1.0 if on_ground else 0.0),
             one(1.0 if gear_up else 0.0),
+            air=None if air is None else AirMotion(*(one(v) for v in air)),
         )
         return self.last
 
@@ -249,20 +325,48 @@ class Monitor:
         on_ground: Arr,
         gear_up: Arr,
         t_active_s: float | None = None,
+        air: AirMotion | None = None,
     ) -> dict[str, Arr]:
         """Consecutive samples in (SI arrays), their predictions out, one array per column.
 
         The same numbers as feeding update() one sample at a time; the formulas run once per
         slice. With t_active_s, thrust_set() is called at the first sample at or after it.
+        With `air` (the lateral and vertical speeds and the air-data wind) and the
+        "mean_air" setting, the energy is reckoned with the speed relative to the mean air
+        mass, the mean wind estimated so far (the true airspeed until there is one).
         """
         n = len(t_s)
         nx_f = np.empty(n)
         act = np.zeros(n)
+        v = np.array(v_tas_mps, dtype=float)
+        mean_air = air is not None and self.cfg.air_speed == "mean_air"
+        e_cross = np.zeros(n) if mean_air else None
         for i in range(n):
             t = float(t_s[i])
             if t_active_s is not None and self.t_thrust_set_s is None and t >= t_active_s - 1e-9:
                 self.thrust_set(t)
-            nx_f[i] = self.filter.update(t, float(nx_measured[i]))
+            nx = float(nx_measured[i])
+            if mean_air:
+                assert air is not None and e_cross is not None
+                w = self.wind.update(
+                    t, v[i], float(air.wind_along_mps[i]), float(air.wind_across_mps[i])
+                )
+                if w is not None:
+                    # the track's frame in the mean air mass: the speed along it (and up),
+                    # and the motion across it (the crosswind's) as an energy offset; the
+                    # energy rate per metre along the track is n_x |V| / V_track
+                    climb = float(air.climb_mps[i])
+                    along = float(vg_mps[i]) - w[0]
+                    across = float(air.vy_mps[i]) - w[1]
+                    v_track = math.sqrt(along * along + climb * climb)
+                    if v_track > 1.0:
+                        v_all = mean_air_speed_mps(
+                            float(vg_mps[i]), float(air.vy_mps[i]), climb, *w
+                        )
+                        nx *= v_all / v_track
+                        v[i] = v_track
+                        e_cross[i] = energy_height_m(0.0, across)
+            nx_f[i] = self.filter.update(t, nx, bool(on_ground[i] > 0.5))
             if self.t_thrust_set_s is not None and t >= self.t_thrust_set_s - 1e-9:
                 act[i] = 1.0
         g = np.asarray(on_ground, dtype=float)
@@ -270,12 +374,13 @@ class Monitor:
             np.asarray(t_s, dtype=float),
             np.asarray(x_m, dtype=float),
             np.asarray(h_m, dtype=float),
-            np.asarray(v_tas_mps, dtype=float),
+            v,
             np.asarray(vg_mps, dtype=float),
             nx_f,
             g,
             self.cfg.filter_tau_s,
             ((np.asarray(gear_up) > 0.5) & (g < 0.5)).astype(float),
+            e_cross,
         )
         return self.judge(smp, act)
 
@@ -298,6 +403,9 @@ class Monitor:
         on_rw = x + np.maximum(d_corr, 0.0) <= c.runway_length_m
         possible = np.zeros(n)
         flags = np.zeros(n)
+        # GO / NO-GO once the airspeed means something: at a standstill in gusts or a tailwind
+        # the air data read the wind, not the aircraft's speed
+        advise = act * (smp.v_tas_mps >= AIR_DATA_VALID_MPS)
         for i in range(n):
             if act[i] > 0.5:
                 xp, dp = self._prev if self._prev is not None else (None, None)
@@ -306,8 +414,8 @@ class Monitor:
                     self.i_tvv = self._n + i
                 self._prev = (xi, di)
             possible[i] = 1.0 if self.detector.x_tvv_m is not None else 0.0
-            judging = act[i] > 0.5 and smp.on_ground[i] > 0.5
             v, nxf = float(smp.v_tas_mps[i]), float(smp.nx_f[i])
+            judging = advise[i] > 0.5 and smp.on_ground[i] > 0.5
             if self.deficit.update(float(smp.t_s[i]), v, nxf, smp.lag_s, judging):
                 flags[i] = 1.0
         self._n += n
@@ -334,7 +442,7 @@ class Monitor:
             "possible": possible,
             "x_stop_pred_m": x_stop,
             "stop_margin_m": c.asda_end_m - x_stop,
-            "advisory": advisory_codes(act, smp.v_tas_mps, c.v1_tas_mps, l_res, flags),
+            "advisory": advisory_codes(advise, smp.v_tas_mps, c.v1_tas_mps, l_res, flags),
         }
         if n:
             self.last = {k: float(v[-1]) for k, v in out.items()}
@@ -394,6 +502,7 @@ def predict_series(
         series["wow_main"],
         (np.asarray(series["gear_pos"]) < 0.02).astype(float),
         t_active_s=t_active_s,
+        air=AirMotion.of(series),
     )
     assert m.samples is not None
     return m.prediction(out, m.samples)

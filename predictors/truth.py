@@ -45,15 +45,18 @@ def truth_from_run(
     l_obs_m: float,
     x_active_m: float = 0.0,
     runway_length_m: float = math.inf,
+    energy_key: str = "x_energy_m",
 ) -> Truth:
     """The truth of a finished run, from its summary (events are interpolated there).
 
     x_active_m is where the monitor starts judging (thrust set, brakes released): a true
-    decision point before it is "possible from the start" and is not scored.
+    decision point before it is "possible from the start" and is not scored. energy_key names
+    the energy point: "x_energy_m", relative to the mean air mass (the scored truth), or
+    "x_energy_tas_m", with the true airspeed (gusts in it).
     """
     ev = {e["name"]: e for e in summary["events"]}
     x_ts = x_active_m if "thrust_set" in ev else 0.0
-    xe = summary.get("x_energy_m")
+    xe = summary.get(energy_key)
     if xe is None:
         reason = f"energy never reached ({summary.get('outcome')})"
         return Truth(None, None, summary.get("x_v1_m"), summary.get("x_vr_m"), x_ts, False, reason)

@@ -50,8 +50,11 @@ OUTPUT_KEYS = (
     "d_v1_error_rms_m",
     "d_vr_error_rms_m",
     "cg_mac",
+    "tvv_error_tas_m",
+    "first_nogo_x_m",
+    "false_nogo",
 )
-"""The summary figures stored per trial."""
+"""The summary figures stored per trial (later figures are missing in trials stored earlier)."""
 
 
 def campaign_id(sc: Scenario, options: dict[str, Any], seed: int, kind: str) -> str:

@@ -22,7 +22,7 @@ from dynamics.recording import COLUMN, PHASE_NAMES
 from dynamics.scenario import Scenario
 from dynamics.takeoff import TakeoffSim
 from predictors.advisory import ADVISORY_TEXT
-from predictors.monitor import Monitor, active_time_s
+from predictors.monitor import AirMotion, Monitor, active_time_s
 from services.debrief import debrief
 from services.takeoff_run import (
     RunResult,
@@ -170,6 +170,7 @@ class LiveRun:
             c("wow_main"),
             (c("gear_pos") < 0.02).astype(float),
             t_active_s=self._t_active,
+            air=AirMotion(c("vy_mps"), c("climb_mps"), c("wind_along_mps"), c("wind_across_mps")),
         )
         ev = p.events()
         callouts = tuple(self._callouts)

@@ -240,6 +240,11 @@ def stats_summary(
         "failed": len(rows) - len(ok),
         "scored": len(err),
         "outcomes": outcomes,
+        # NO-GO before V1 in a takeoff that then cleared the obstacle by 35 ft (None: trials
+        # stored before the figure was)
+        "false_nogo": sum(bool(r["outputs"].get("false_nogo")) for r in ok)
+        if all("false_nogo" in r["outputs"] for r in ok)
+        else None,
         "wall_s_per_trial": float(np.mean([r["wall_s"] for r in rows])) if rows else None,
         **{key: d[key] for key in ("mean", "std", "skewness", "kurtosis")},
         "trials": d["trials"],

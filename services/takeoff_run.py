@@ -31,6 +31,10 @@ from predictors.truth import Truth, rms, truth_from_run
 from services.defaults import energy_defaults, prediction_defaults
 from services.provenance import code_version
 
+CLEARANCE_MARGIN_M = 10.7
+"""35 ft: a continued takeoff clearing the obstacle by this much was a safe GO, so a NO-GO
+before V1 in it was a false one (the summary's `false_nogo`), m."""
+
 
 @dataclass
 class RunResult:
@@ -72,7 +76,11 @@ def monitor_config(sc: Scenario) -> MonitorConfig:
     """The monitor settings of a scenario as flown (its own values over the defaults file)."""
     p = effective_scenario(sc).prediction
     return MonitorConfig(
-        p.correction or "energy", p.coefficients.given(), p.filter_tau_s, p.persistence_s
+        p.correction or "energy",
+        p.coefficients.given(),
+        p.filter_tau_s,
+        p.persistence_s,
+        p.air_speed,
     )
 
 
@@ -172,6 +180,16 @@ def assess(sim: TakeoffSim) -> RunResult:
         and not failed_after_call
     )
     tvv_err = pred.x_tvv_m - truth.x_dp_true_m if scored else None  # type: ignore[operator]
+    # beside it, the truth with the true airspeed (gusts in it): the figure of earlier versions
+    tas = truth_from_run(s, c.l_obs_m, x_act, c.runway_length_m, "x_energy_tas_m")
+    tas_scored = (
+        tas.x_dp_true_m is not None
+        and tas.x_dp_true_m <= c.runway_length_m
+        and not tas.possible_from_start
+        and pred.x_tvv_m is not None
+        and not failed_after_call
+    )
+    tvv_err_tas = pred.x_tvv_m - tas.x_dp_true_m if tas_scored else None  # type: ignore[operator]
     x_v1 = s.get("x_v1_m")
     s.update(
         {
@@ -183,6 +201,8 @@ def assess(sim: TakeoffSim) -> RunResult:
             "truth_possible": truth_possible,
             "tvv_error_m": _r(tvv_err),
             "tvv_scored": scored,
+            "x_dp_true_tas_m": _r(tas.x_dp_true_m),
+            "tvv_error_tas_m": _r(tvv_err_tas),
             "truth_note": (
                 "an engine failed after the takeoff-possible call: the truth changed, not scored"
                 if failed_after_call
@@ -203,6 +223,8 @@ def assess(sim: TakeoffSim) -> RunResult:
             **_advisory_summary(pred, ser, c),
         }
     )
+    clear = s["outcome"] == "cleared" and (s["obstacle_clearance_m"] or 0.0) >= CLEARANCE_MARGIN_M
+    s["false_nogo"] = bool(s["first_nogo_x_m"] is not None and clear)
     cols = dict(ser)
     cols.update(pred.columns())
     cols["nx_measured"] = nx_meas

@@ -234,6 +234,10 @@ def test_streaming_equals_batch() -> None:
                 float(ser["nx_measured"][i]),
                 bool(ser["wow_main"][i] > 0.5),
                 bool(ser["gear_pos"][i] < 0.02),
+                air=tuple(
+                    float(ser[k][i])
+                    for k in ("vy_mps", "climb_mps", "wind_along_mps", "wind_across_mps")
+                ),
             )
         )
     d = np.array([o["d_corr_m"] for o in out])

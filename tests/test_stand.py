@@ -20,7 +20,7 @@ import pytest
 from dynamics.accelerometer import Accelerometer
 from dynamics.scenario import Scenario
 from dynamics.scenario_input import ScenarioError, derive, load_scenario
-from predictors.monitor import Monitor, active_time_s
+from predictors.monitor import AirMotion, Monitor, active_time_s
 from services.library import ScenarioLibrary, scenario_toml
 from services.session import MAX_ACCELERATION, LiveRun, StandSession
 from services.takeoff_run import (
@@ -85,6 +85,12 @@ def test_chunked_streaming_equals_batch_with_mems_noise() -> None:
                 ser["wow_main"][sl],
                 (ser["gear_pos"][sl] < 0.02).astype(float),
                 t_active_s=t_act,
+                air=AirMotion(
+                    ser["vy_mps"][sl],
+                    ser["climb_mps"][sl],
+                    ser["wind_along_mps"][sl],
+                    ser["wind_across_mps"][sl],
+                ),
             )
         )
         i = j

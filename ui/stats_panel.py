@@ -25,7 +25,8 @@ from typing import Any, Protocol
 
 import viser
 
-from dynamics.scenario_fields import choices, field_range
+from dynamics.scenario_fields import bounds, choices, field_range
+from dynamics.scenario_input import derive
 from services.campaign_job import CampaignJob, JobStatus
 from services.limits import BROWSER_CAMPAIGN
 from services.results import ResultsDB
@@ -142,6 +143,8 @@ class StatsController:
                 return "the draft scenario has problems (see the Scenario tab); no campaign started"
             sc = d.scenario
             name = self.host.loaded_name
+        if setup.gust_mps > 0.0:  # a random factor of the campaign: the draft itself unchanged
+            sc = derive(sc, {"random.gust_mps": {"sigma": setup.gust_mps, "kind": "normal"}})
         with self._lock:
             try:
                 msg = self.job.start(
@@ -322,6 +325,13 @@ class StatsView:
             self.dist = g.add_dropdown(
                 "Distribution", choices("dist", root=StatsOptions), initial_value=paper.dist
             )
+            lo, hi = bounds("weather.gust_mps")
+            self.gust = g.add_number(
+                "Gusts σ, m/s",
+                0.0,
+                step=0.5,
+                hint=f"allowed {lo:g} to {hi:g}; each trial its own gust history (0: none)",
+            )
             self.seed = g.add_text("Seed (empty: random)", "")
             self.workers = g.add_number(
                 "Workers (processes)",
@@ -352,6 +362,7 @@ class StatsView:
             self.mass,
             self.cg,
             self.dist,
+            self.gust,
             self.seed,
             self.workers,
             self.start_btn,
@@ -373,6 +384,7 @@ class StatsView:
                 "dist": self.dist.value,
                 "seed": self.seed.value,
                 "workers": self.workers.value,
+                "gust_mps": self.gust.value,
             }
         )
         self.msg.content = "\n\n".join(f"&#x26A0; {p}" for p in msg.split("; ")) if msg else ""

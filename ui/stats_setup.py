@@ -11,6 +11,7 @@ import os
 from dataclasses import dataclass
 from typing import Any
 
+from dynamics.scenario_fields import bounds
 from services.campaign import checked_options
 from services.limits import BROWSER_CAMPAIGN, SEED_MAX
 from services.stats_campaign import StatsOptions
@@ -31,6 +32,7 @@ class Setup:
     options: StatsOptions
     seed: int | None  # None: drawn when the campaign starts
     workers: int
+    gust_mps: float = 0.0  # the gusts' sigma, a random factor of each trial (0: none), m/s
 
 
 def max_workers() -> int:
@@ -69,8 +71,26 @@ def _seed(raw: Any) -> int | None:
     return v
 
 
+def _gust(raw: Any) -> float:
+    """The gusts' sigma within the scenario's bounds, m/s; ValueError naming the field."""
+    lo, hi = bounds("weather.gust_mps")
+    try:
+        v = float(raw)
+    except (TypeError, ValueError):
+        raise ValueError(f"Gusts σ: {raw!r} is not a number (allowed: {lo:g} to {hi:g})") from None
+    if not (lo <= v <= hi):  # NaN too
+        raise ValueError(f"Gusts σ: {raw} (allowed: {lo:g} to {hi:g} m/s)")
+    return v
+
+
 def check_setup(
-    trials: Any, mass_3sigma_pct: Any, cg_3sigma_pct: Any, dist: Any, seed: Any, workers: Any
+    trials: Any,
+    mass_3sigma_pct: Any,
+    cg_3sigma_pct: Any,
+    dist: Any,
+    seed: Any,
+    workers: Any,
+    gust_mps: Any = 0.0,
 ) -> tuple[Setup | None, list[str]]:
     """The panel's raw values checked: a Setup, or None and one message per bad field."""
     problems: list[str] = []
@@ -92,8 +112,13 @@ def check_setup(
         seed_v = _seed(seed)
     except ValueError as exc:
         problems.append(str(exc))
+    gust = 0.0
+    try:
+        gust = _gust(gust_mps)
+    except ValueError as exc:
+        problems.append(str(exc))
     opt, more = checked_options(StatsOptions, values, LABELS)
     problems += [p for p in more if not p.startswith(LABELS["trials"] + ":")]
     if problems or opt is None or n_workers is None:
         return None, problems
-    return Setup(opt, seed_v, n_workers), []
+    return Setup(opt, seed_v, n_workers, gust), []
