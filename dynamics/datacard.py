@@ -201,9 +201,17 @@ CALM = {"turbulence": "none", "turbulence_seed": 1, "gust_mps": 0.0, "gust_until
 
 def _card_key(sc: Scenario) -> str:
     d = sc.model_dump(mode="json")
-    for k in ("name", "description", "failure", "reject", "prediction", "obstacle", "random"):
+    for k in (
+        "name",
+        "description",
+        "failure",
+        "reject",
+        "prediction",
+        "obstacle",
+        "random",
+        "expect",
+    ):
         d.pop(k, None)
-    d.pop("expect", None)
     d["procedure"].pop("v1_kmh", None)
     d["weather"].update(CALM)
     d["sim"]["seed"] = 0  # the accelerometer's: the card's runs do not read it

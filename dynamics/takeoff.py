@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -192,6 +193,17 @@ class TakeoffSim:
         return mean_air_speed_mps(
             st.gs_mps, st.vy_mps, st.climb_mps, -e.headwind_mps, -e.crosswind_mps
         )
+
+    def _energy_point_m(
+        self, name: str, st: State, pv: State, speed_mps: Callable[[State], float]
+    ) -> float | None:
+        """Where E = h + V^2/2g, V the given speed, reached E_req (logged as the event `name`),
+        ground coordinate m; None while it has not."""
+        e = energy_height_m(st.h_cg_m, speed_mps(st))
+        if e < self.e_req_m:
+            return None
+        self.log.crossing(name, st, e, energy_height_m(pv.h_cg_m, speed_mps(pv)), self.e_req_m)
+        return self.log.events[-1].x_m
 
     # --- running ------------------------------------------------------------------------------
     def _record(
@@ -376,18 +388,15 @@ class TakeoffSim:
                 return
         # energy point (truth): relative to the mean air mass (scored), and with the true
         # airspeed, gusts included (today's figure, beside it)
-        if self.x_energy_m is None and p.phase != Phase.HOLD:
-            e = energy_height_m(st.h_cg_m, self._mean_air_speed_mps(st))
-            if e >= self.e_req_m:
-                e_prev = energy_height_m(pv.h_cg_m, self._mean_air_speed_mps(pv))
-                self.log.crossing("energy_reached", st, e, e_prev, self.e_req_m)
-                self.x_energy_m = self.log.events[-1].x_m
-        if self.x_energy_tas_m is None and p.phase != Phase.HOLD:
-            e = energy_height_m(st.h_cg_m, st.tas_mps)
-            if e >= self.e_req_m:
-                e_prev = energy_height_m(pv.h_cg_m, pv.tas_mps)
-                self.log.crossing("energy_reached_tas", st, e, e_prev, self.e_req_m)
-                self.x_energy_tas_m = self.log.events[-1].x_m
+        if p.phase != Phase.HOLD:
+            if self.x_energy_m is None:
+                self.x_energy_m = self._energy_point_m(
+                    "energy_reached", st, pv, self._mean_air_speed_mps
+                )
+            if self.x_energy_tas_m is None:
+                self.x_energy_tas_m = self._energy_point_m(
+                    "energy_reached_tas", st, pv, lambda s: s.tas_mps
+                )
         # ground outcomes
         if p.phase == Phase.STOPPED:
             self.log.log("stopped", st)

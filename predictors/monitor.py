@@ -20,12 +20,11 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
 
-from dynamics.air_data import mean_air_speed_mps
 from dynamics.energy_height import energy_height_m
 from predictors.advisory import DeficitDetector, advisory_codes, stop_point_m
 from predictors.correction import (
@@ -72,7 +71,7 @@ class MonitorConfig:
     coefficients: dict[str, float] = field(default_factory=dict)
     filter_tau_s: float = 1.0
     persistence_s: float = 0.5
-    air_speed: str = "mean_air"  # or "true": the true airspeed, gusts in it
+    air_speed: Literal["true", "mean_air"] = "mean_air"  # "true": the true airspeed, gusts in it
 
 
 class NxFilter:
@@ -358,12 +357,10 @@ class Monitor:
                     climb = float(air.climb_mps[i])
                     along = float(vg_mps[i]) - w[0]
                     across = float(air.vy_mps[i]) - w[1]
-                    v_track = math.sqrt(along * along + climb * climb)
+                    track2 = along * along + climb * climb
+                    v_track = math.sqrt(track2)
                     if v_track > 1.0:
-                        v_all = mean_air_speed_mps(
-                            float(vg_mps[i]), float(air.vy_mps[i]), climb, *w
-                        )
-                        nx *= v_all / v_track
+                        nx *= math.sqrt(track2 + across * across) / v_track
                         v[i] = v_track
                         e_cross[i] = energy_height_m(0.0, across)
             nx_f[i] = self.filter.update(t, nx, bool(on_ground[i] > 0.5))

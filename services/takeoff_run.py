@@ -136,6 +136,15 @@ def _r(v: float | None, n: int = 3) -> float | None:
     return None if v is None or not math.isfinite(v) else round(float(v), n) + 0.0
 
 
+def _call_error_m(x_tvv_m: float | None, truth: Truth, runway_length_m: float) -> float | None:
+    """The call's error X_TVV - X_dp_true, m; None when it is not scored (no call, or a true
+    decision point past the runway end or before judging started)."""
+    x_dp = truth.x_dp_true_m
+    if x_tvv_m is None or x_dp is None or x_dp > runway_length_m or truth.possible_from_start:
+        return None
+    return x_tvv_m - x_dp
+
+
 def assess(sim: TakeoffSim) -> RunResult:
     """Run the monitor over a finished simulation and score it against the truth."""
     sc = sim.sc
@@ -173,23 +182,11 @@ def assess(sim: TakeoffSim) -> RunResult:
     truth_possible = truth.x_dp_true_m is not None and truth.x_dp_true_m <= c.runway_length_m
     t_fail = next((e["t_s"] for e in s["events"] if e["name"] == "engine_failure"), None)
     failed_after_call = t_fail is not None and pred.t_tvv_s is not None and t_fail > pred.t_tvv_s
-    scored = (
-        truth_possible
-        and not truth.possible_from_start
-        and pred.x_tvv_m is not None
-        and not failed_after_call
-    )
-    tvv_err = pred.x_tvv_m - truth.x_dp_true_m if scored else None  # type: ignore[operator]
+    tvv_err = None if failed_after_call else _call_error_m(pred.x_tvv_m, truth, c.runway_length_m)
+    scored = tvv_err is not None
     # beside it, the truth with the true airspeed (gusts in it): the figure of earlier versions
     tas = truth_from_run(s, c.l_obs_m, x_act, c.runway_length_m, "x_energy_tas_m")
-    tas_scored = (
-        tas.x_dp_true_m is not None
-        and tas.x_dp_true_m <= c.runway_length_m
-        and not tas.possible_from_start
-        and pred.x_tvv_m is not None
-        and not failed_after_call
-    )
-    tvv_err_tas = pred.x_tvv_m - tas.x_dp_true_m if tas_scored else None  # type: ignore[operator]
+    tvv_err_tas = None if failed_after_call else _call_error_m(pred.x_tvv_m, tas, c.runway_length_m)
     x_v1 = s.get("x_v1_m")
     s.update(
         {
