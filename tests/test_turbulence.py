@@ -14,12 +14,23 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from app.fit_commands import accuracy_lines
 from dynamics.accelerometer import Accelerometer
 from dynamics.air_data import air_data_wind_mps
-from dynamics.preflight import new_takeoff
+from dynamics.energy_height import energy_height_m, required_energy_m
+from dynamics.preflight import new_takeoff, prepare_takeoff
 from dynamics.scenario import Scenario
 from dynamics.scenario_input import derive, load_scenario
-from predictors.monitor import MeanWind, active_time_s, predict_series
+from predictors.correction import Constants
+from predictors.monitor import (
+    AirMotion,
+    MeanWind,
+    Monitor,
+    MonitorConfig,
+    NxFilter,
+    active_time_s,
+    predict_series,
+)
 from services.results import ResultsDB
 from services.stats_campaign import StatsOptions, run_stats_campaign, stats_summary
 from services.takeoff_run import RunResult, event_times_s, run_scenario
@@ -184,3 +195,87 @@ def test_the_accuracy_command_runs_end_to_end(tmp_path: Path) -> None:
         assert rows[k]["false_nogo"] == 0
     assert rows["engine_failure"]["deficit_call_after_failure_s"] is not None
     assert plot.stat().st_size > 10_000
+    # the text table: a line per condition, per case in turbulence, the failure's call times
+    text = accuracy_lines(list(rows.values()), 2, 2)
+    for r in rows.values():
+        assert sum(line.startswith(r["label"]) for line in text) == 1
+    assert any(line.strip().startswith("light_105t_comfortable") for line in text)
+    assert any("after the failure: energy call" in line for line in text)
+
+
+def test_crosswind_energy_is_reckoned_along_the_track() -> None:
+    """Rolling at 40 m/s along the runway in a steady 12 m/s crosswind: the energy is
+    |V|^2/2g of the air velocity, gained at n_x per metre of air path, i.e. n_x |V| / V_track
+    per metre of ground track; the monitor's raw S is that, exact to rounding."""
+    c = Constants(60.0, 65.0, 70.0, 100.0, 1000.0, 3000.0, 340.3)
+    n, vg, cross = 0.2, 40.0, 12.0
+    t = np.arange(0.0, 2.0, 0.1)
+    k = len(t)
+    v_air = math.hypot(vg, cross)
+    m = Monitor(c, MonitorConfig("raw", {}, 0.0, 0.5, "mean_air"))
+    m.thrust_set(0.0)
+    out = m.update_many(
+        t,
+        vg * t,
+        np.zeros(k),
+        np.full(k, v_air),
+        np.full(k, vg),
+        np.full(k, n),
+        np.ones(k),
+        np.zeros(k),
+        air=AirMotion(np.zeros(k), np.zeros(k), np.zeros(k), np.full(k, cross)),
+    )
+    rate_per_track_m = n * v_air / vg
+    s = (
+        required_energy_m(c.h_obs_m, c.v2_tas_mps) - energy_height_m(0.0, v_air)
+    ) / rate_per_track_m
+    # the first sample has no mean wind yet (no air path flown): from the second on
+    assert out["s_raw_m"][1:] == pytest.approx(np.full(k - 1, s), rel=1e-12)
+    # reckoned with the true airspeed instead, the rate per track metre would be n_x
+    assert abs(out["s_raw_m"][0] - s) > 0.2 * s * (1 - vg / v_air)
+
+
+def test_nx_filter_follows_a_thrust_loss_at_once_on_the_ground_only() -> None:
+    """The slow filter (1 s) is exact for piecewise-constant n_x; after a 0.1 g fall on the
+    ground it joins the fast companion (0.25 s) whenever it lags it by 0.02 g; the same fall
+    in the air and a gust-sized 0.01 g fall on the ground leave it alone."""
+    dt, tau, fast = 1.0 / 15.0, 1.0, 0.25
+    t = np.arange(0, 16) * dt  # 1 s after the fall
+
+    def run(drop_g: float, on_ground: bool) -> float:
+        f = NxFilter(tau)
+        f.update(-dt, 0.3, on_ground)
+        y = 0.3
+        for ti in t:
+            y = f.update(float(ti), 0.3 - drop_g, on_ground)
+        return y
+
+    t_end = float(t[-1]) + dt
+    slow = lambda d: 0.3 - d * (1 - math.exp(-t_end / tau))  # noqa: E731
+    quick = lambda d: 0.3 - d * (1 - math.exp(-t_end / fast))  # noqa: E731
+    assert run(0.1, on_ground=False) == pytest.approx(slow(0.1), abs=1e-12)
+    assert run(0.01, on_ground=True) == pytest.approx(slow(0.01), abs=1e-12)
+    # on the ground the slow filter is held within 0.02 g of the fast one, well below itself
+    y = run(0.1, on_ground=True)
+    assert quick(0.1) <= y <= quick(0.1) + 0.02
+    assert y < slow(0.1) - 0.015
+
+
+def test_the_data_card_is_computed_for_the_mean_wind_without_gusts() -> None:
+    """The crew's card is for the reported conditions: a gusty scenario's card is the calm
+    one's (and so every trial of a gust campaign shares it)."""
+    sc = load_scenario(ROOT / "scenarios" / "table1_105t_comfortable.toml")
+    gusty = derive(sc, {"weather.gust_mps": 2.0, "weather.turbulence_seed": 5, "sim.seed": 9})
+    calm, card = prepare_takeoff(sc).card, prepare_takeoff(gusty).card
+    assert calm is not None and card == calm
+
+
+def test_an_unset_optional_field_leaves_the_scenario_hash() -> None:
+    """Stored campaigns are found by a hash of the scenario; fields left unset (None, as
+    weather.gust_until_m) are not in it, so adding such a field keeps every hash. The value
+    is this file's hash since that rule; a change here must be deliberate (README says when
+    campaign ids changed)."""
+    sc = load_scenario(ROOT / "scenarios" / "table1_105t_comfortable.toml")
+    assert sc.weather.gust_until_m is None
+    assert sc.content_hash() == "02c2d03e1aa8cba4"
+    assert derive(sc, {"weather.gust_until_m": 500.0}).content_hash() != sc.content_hash()
