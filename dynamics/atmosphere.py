@@ -46,6 +46,32 @@ def field_pressure_pa(elevation_m: float, qnh_pa: float) -> float:
     return isa_pressure_pa(elevation_m + pressure_altitude_m(qnh_pa))
 
 
+EARTH_RADIUS_M = 6356766.0
+"""The radius of the geopotential altitude (US Standard Atmosphere 1976, as JSBSim), m."""
+
+
+def geopotential_altitude_m(h_m: float) -> float:
+    """Geopotential altitude of a geometric altitude h_m, m."""
+    return EARTH_RADIUS_M * h_m / (EARTH_RADIUS_M + h_m)
+
+
+def sea_level_pressure_for_field_pa(
+    p_field_pa: float, elevation_m: float, isa_dev_c: float
+) -> float:
+    """The sea-level pressure under which an air column ISA + isa_dev_c throughout, in
+    hydrostatic balance, has p_field_pa at elevation_m, Pa.
+
+    JSBSim builds its atmosphere so from `atmosphere/P-sl-psf` and `atmosphere/delta-T`: a warm
+    column is thicker, and the same sea-level pressure gives a higher pressure at the field
+    than the standard atmosphere's. A field's reported pressure (QNH, through the standard
+    atmosphere) is what the aircraft meets, so the model is given this sea-level pressure.
+    """
+    t_sl_k = T0_K + isa_dev_c
+    t_field_k = t_sl_k + LAPSE_KPM * geopotential_altitude_m(elevation_m)
+    ratio = (t_field_k / t_sl_k) ** (-G0_MPS2 / (LAPSE_KPM * R_AIR_JKGK))
+    return p_field_pa / ratio
+
+
 def density_kgm3(p_pa: float, t_k: float) -> float:
     """Density of dry air from pressure and temperature, kg/m^3."""
     return p_pa / (R_AIR_JKGK * t_k)

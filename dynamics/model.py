@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import jsbsim
 
 from dynamics.aircraft_files import THRUST_DEVIATION, aircraft_xml_path, new_fdm, read_contacts
+from dynamics.atmosphere import sea_level_pressure_for_field_pa
 from dynamics.catalog import AircraftType
 from dynamics.units import FT_M, IN_M, KT_MPS, LB_KG, LBF_N, PSF_PA, SLUGFT3_KGM3
 
@@ -248,11 +249,19 @@ class FlightModel:
         return (self.fdm["inertia/cg-x-in"] * IN_M - self.type.lemac_x_m) / self.type.mac_m
 
     def set_ambient(
-        self, isa_dev_c: float, qnh_pa: float, wind_north_mps: float, wind_east_mps: float
+        self,
+        isa_dev_c: float,
+        field_pressure_pa: float,
+        elevation_m: float,
+        wind_north_mps: float,
+        wind_east_mps: float,
     ) -> None:
-        """Temperature deviation, sea-level pressure (QNH) and a constant wind."""
+        """Temperature deviation, the field's static pressure (Pa, at elevation_m) and a
+        constant wind: JSBSim's sea-level pressure is set so its warm or cold column gives the
+        field that pressure."""
+        p_sl_pa = sea_level_pressure_for_field_pa(field_pressure_pa, elevation_m, isa_dev_c)
         self.set_existing("atmosphere/delta-T", isa_dev_c * 1.8)
-        self.set_existing("atmosphere/P-sl-psf", qnh_pa / PSF_PA)
+        self.set_existing("atmosphere/P-sl-psf", p_sl_pa / PSF_PA)
         self.set_existing("atmosphere/wind-north-fps", wind_north_mps / FT_M)
         self.set_existing("atmosphere/wind-east-fps", wind_east_mps / FT_M)
 

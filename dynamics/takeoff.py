@@ -59,7 +59,8 @@ class TakeoffSim:
         self.model.set_mass_cg(sc.mass.gross_kg, sc.mass.cg_mac)
         e = self.env
         # ambient first (the IC is computed in it), again after run_ic, which resets the wind
-        self.model.set_ambient(e.isa_dev_c, e.qnh_pa, 0.0, 0.0)
+        elev = sc.airfield.elevation_m
+        self.model.set_ambient(e.isa_dev_c, e.p_pa, elev, 0.0, 0.0)
         self.model.place_on_runway(
             sc.airfield.elevation_m,
             sc.airfield.runway_heading_deg,
@@ -67,7 +68,7 @@ class TakeoffSim:
             e.wind_north_mps,
             e.wind_east_mps,
         )
-        self.model.set_ambient(e.isa_dev_c, e.qnh_pa, e.wind_north_mps, e.wind_east_mps)
+        self.model.set_ambient(e.isa_dev_c, e.p_pa, elev, e.wind_north_mps, e.wind_east_mps)
         self.model.set_turbulence(
             sc.weather.turbulence, sc.weather.wind_speed_mps, sc.weather.turbulence_seed
         )

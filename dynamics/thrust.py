@@ -6,6 +6,7 @@ from __future__ import annotations
 import functools
 import math
 
+from dynamics.atmosphere import field_pressure_pa
 from dynamics.catalog import aircraft_type
 from dynamics.model import FlightModel
 from dynamics.units import G0_MPS2
@@ -20,7 +21,7 @@ def static_thrust_n(name: str, elevation_m: float, isa_dev_c: float, qnh_pa: flo
     at = aircraft_type(name)
     m = FlightModel(at, 1.0 / 120.0)
     m.set_mass_cg(at.mtow_kg, 0.30)
-    m.set_ambient(isa_dev_c, qnh_pa, 0.0, 0.0)
+    m.set_ambient(isa_dev_c, field_pressure_pa(elevation_m, qnh_pa), elevation_m, 0.0, 0.0)
     m.place_on_runway(elevation_m, 0.0, at.flap_cmd_norm(at.takeoff_flaps_deg))
     for _ in range(int(12.0 * 120)):
         m.command((1.0,) * at.engines, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, True, 0.0)

@@ -46,6 +46,9 @@ FAST_TAU_S = 0.25
 """The n_x filter's fast companion, s (NxFilter)."""
 DROP_G = 0.02
 """A fall of n_x this much below the slow filter, on the ground, is a loss of thrust, g."""
+TRACK_S = 3.0
+"""After a loss of thrust the slow filter follows the fast companion this long, s: a failed
+engine's thrust runs down over 2-3 s, and the energy call waits on the filter otherwise."""
 AIR_DATA_VALID_MPS = 15.0
 """Below this true airspeed the air data's wind (speed and direction) is not used, m/s."""
 
@@ -89,6 +92,7 @@ class NxFilter:
         self._y: float | None = None
         self._fast: float | None = None
         self._t: float | None = None
+        self._track_until_s = -math.inf
 
     def restart(self) -> None:
         """Start again from the next sample's value."""
@@ -106,6 +110,8 @@ class NxFilter:
             b = 1.0 - math.exp(-dt / FAST_TAU_S)
             self._fast = self._fast + b * (nx - self._fast)
             if on_ground and self._y - self._fast > DROP_G:
+                self._track_until_s = t_s + TRACK_S
+            if t_s <= self._track_until_s:
                 self._y = self._fast
         self._t = t_s
         return self._y
@@ -345,6 +351,7 @@ class Monitor:
             if t_active_s is not None and self.t_thrust_set_s is None and t >= t_active_s - 1e-9:
                 self.thrust_set(t)
             nx = float(nx_measured[i])
+            speed = float(v[i])  # along the track in the mean air mass, once it is known
             if mean_air:
                 assert air is not None and e_cross is not None
                 w = self.wind.update(
@@ -359,11 +366,15 @@ class Monitor:
                     across = float(air.vy_mps[i]) - w[1]
                     track2 = along * along + climb * climb
                     v_track = math.sqrt(track2)
+                    speed = v_track
                     if v_track > 1.0:
                         nx *= math.sqrt(track2 + across * across) / v_track
                         v[i] = v_track
                         e_cross[i] = energy_height_m(0.0, across)
-            nx_f[i] = self.filter.update(t, nx, bool(on_ground[i] > 0.5))
+            # a loss of thrust is looked for on the wheels once the airspeed means something
+            # (slower, in a crosswind, n_x per metre of track is ill-conditioned)
+            watch = bool(on_ground[i] > 0.5) and speed >= AIR_DATA_VALID_MPS
+            nx_f[i] = self.filter.update(t, nx, watch)
             if self.t_thrust_set_s is not None and t >= self.t_thrust_set_s - 1e-9:
                 act[i] = 1.0
         g = np.asarray(on_ground, dtype=float)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import pytest
+from scipy.integrate import quad
 
 from dynamics.atmosphere import (
     P0_PA,
@@ -14,9 +15,11 @@ from dynamics.atmosphere import (
     cas_from_tas_mps,
     density_kgm3,
     field_pressure_pa,
+    geopotential_altitude_m,
     isa_pressure_pa,
     isa_temperature_k,
     pressure_altitude_m,
+    sea_level_pressure_for_field_pa,
     tas_from_cas_mps,
     tas_from_eas_mps,
 )
@@ -188,3 +191,26 @@ def test_environment_oat_overrides_isa_dev() -> None:
     env = Environment.from_scenario(sc)
     assert env.t_k == pytest.approx(303.15, abs=1e-9)
     assert env.isa_dev_c == pytest.approx(303.15 - (288.15 - 6.5), abs=1e-9)
+
+
+@pytest.mark.parametrize("h", [0.0, 1500.0, 2500.0])
+def test_sea_level_pressure_of_a_standard_column_is_qnh(h: float) -> None:
+    """In ISA the sea-level pressure that gives a field its standard pressure is 1013.25 hPa."""
+    p_field = isa_pressure_pa(geopotential_altitude_m(h))
+    assert sea_level_pressure_for_field_pa(p_field, h, 0.0) == pytest.approx(P0_PA, rel=1e-12)
+
+
+@pytest.mark.parametrize(("h", "dt_c"), [(1500.0, 25.0), (2500.0, 15.0), (2000.0, -20.0)])
+def test_sea_level_pressure_of_a_warm_or_cold_column_integrates_hydrostatics(
+    h: float, dt_c: float
+) -> None:
+    """dp/p = -g dz / (R T(z)) with T = ISA + dt_c over the geopotential height: the field's
+    pressure over the sea-level pressure, integrated numerically; a warm column is thicker,
+    so the same field pressure needs a lower sea-level pressure."""
+    z = geopotential_altitude_m(h)
+    integral, _ = quad(lambda zz: 9.80665 / (287.05287 * (T0_K + dt_c - 0.0065 * zz)), 0.0, z)
+    p_field = 84000.0
+    p_sl = sea_level_pressure_for_field_pa(p_field, h, dt_c)
+    assert p_field / p_sl == pytest.approx(math.exp(-integral), rel=1e-10)
+    std = sea_level_pressure_for_field_pa(p_field, h, 0.0)
+    assert (p_sl < std) if dt_c > 0 else (p_sl > std)

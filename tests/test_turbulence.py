@@ -23,6 +23,7 @@ from dynamics.scenario import Scenario
 from dynamics.scenario_input import derive, load_scenario
 from predictors.correction import Constants
 from predictors.monitor import (
+    TRACK_S,
     AirMotion,
     MeanWind,
     Monitor,
@@ -236,29 +237,41 @@ def test_crosswind_energy_is_reckoned_along_the_track() -> None:
 
 
 def test_nx_filter_follows_a_thrust_loss_at_once_on_the_ground_only() -> None:
-    """The slow filter (1 s) is exact for piecewise-constant n_x; after a 0.1 g fall on the
-    ground it joins the fast companion (0.25 s) whenever it lags it by 0.02 g; the same fall
-    in the air and a gust-sized 0.01 g fall on the ground leave it alone."""
+    """The slow filter (1 s) is exact for piecewise-constant n_x; once a 0.1 g fall on the
+    ground has put the fast companion (0.25 s) 0.02 g below it, it is the fast companion, exactly,
+    for TRACK_S; then it filters slowly again. The same fall in the air and a gust-sized
+    0.01 g fall on the ground leave it alone."""
     dt, tau, fast = 1.0 / 15.0, 1.0, 0.25
     t = np.arange(0, 16) * dt  # 1 s after the fall
 
-    def run(drop_g: float, on_ground: bool) -> float:
+    def run(drop_g: float, on_ground: bool, times: np.ndarray = t) -> float:
         f = NxFilter(tau)
         f.update(-dt, 0.3, on_ground)
         y = 0.3
-        for ti in t:
+        for ti in times:
             y = f.update(float(ti), 0.3 - drop_g, on_ground)
         return y
 
     t_end = float(t[-1]) + dt
     slow = lambda d: 0.3 - d * (1 - math.exp(-t_end / tau))  # noqa: E731
-    quick = lambda d: 0.3 - d * (1 - math.exp(-t_end / fast))  # noqa: E731
+    quick = lambda d, te=t_end: 0.3 - d * (1 - math.exp(-te / fast))  # noqa: E731
     assert run(0.1, on_ground=False) == pytest.approx(slow(0.1), abs=1e-12)
     assert run(0.01, on_ground=True) == pytest.approx(slow(0.01), abs=1e-12)
-    # on the ground the slow filter is held within 0.02 g of the fast one, well below itself
+    # on the ground it follows the fast companion exactly, well below its own slow value
     y = run(0.1, on_ground=True)
-    assert quick(0.1) <= y <= quick(0.1) + 0.02
-    assert y < slow(0.1) - 0.015
+    assert y == pytest.approx(quick(0.1), abs=1e-12)
+    assert y < slow(0.1) - 0.03
+    # TRACK_S after the trigger it runs slowly again, from where the fast one had brought it
+    later = np.arange(0, int((TRACK_S + 1.0) / dt)) * dt
+    y_end = run(0.1, on_ground=True, times=later)
+    assert y_end == pytest.approx(0.2, abs=1e-6)  # settled at the new level either way
+    f = NxFilter(tau)
+    f.update(-dt, 0.3, True)
+    for ti in later:
+        f.update(float(ti), 0.2, True)
+    step_t = float(later[-1]) + dt
+    y_step = f.update(step_t, 0.3, True)  # a rise after the tracking ends: the slow filter
+    assert y_step == pytest.approx(0.2 + 0.1 * (1 - math.exp(-dt / tau)), abs=1e-6)
 
 
 def test_the_data_card_is_computed_for_the_mean_wind_without_gusts() -> None:
