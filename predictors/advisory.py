@@ -16,7 +16,9 @@ read the wind, not the aircraft's speed; speeds compared as true airspeeds):
   data card's all-engine run showed at the same speed (lag-compensated) for
   DEFICIT_PERSISTENCE_S: the takeoff data do not fit the aircraft (the accident the
   monitors exist for: speeds and thrust computed for a lighter aircraft);
-- at or above V1 the crew is committed: GO, with the flag ENERGY SHORT when L_res < 0.
+- once the airspeed has reached V1 the crew is committed: GO, with the flag ENERGY SHORT when
+  L_res < 0, for the rest of the run (a gust that drops the airspeed below V1 again does not
+  reopen the decision: in moderate gusts it did, and gave NO-GO 200 m past V1).
 Codes in the time series: 0 not judging, 1 GO, 2 NO-GO, 3 GO (committed), 4 GO (committed,
 energy short), 5 NO-GO (acceleration below the card).
 """
@@ -88,12 +90,18 @@ def stop_point_m(x_m: Arr, vg_mps: Arr, braking_decel_mps2: float) -> Arr:
     return x_m + v * STOP_ALLOWANCE_S + v * v / (2.0 * max(braking_decel_mps2, 0.1))
 
 
+def past_v1(v_indicated_mps: Arr, v1_tas_mps: float, already: bool = False) -> NDArray[np.bool_]:
+    """Per sample, whether the airspeed has reached V1 at or before it (true airspeeds, m/s):
+    the decision is the crew's, on the indicator, and once made it stays made, whatever a
+    gust does to the airspeed afterwards. `already`: V1 was reached in an earlier slice."""
+    return np.logical_or.accumulate(np.asarray(v_indicated_mps) >= v1_tas_mps) | already
+
+
 def advisory_codes(
-    active: Arr, v_tas_mps: Arr, v1_tas_mps: float, l_res_m: Arr, deficit: Arr | None = None
+    active: Arr, before_v1: NDArray[np.bool_], l_res_m: Arr, deficit: Arr | None = None
 ) -> Arr:
-    """The advisory code per sample (see the module text)."""
+    """The advisory code per sample (see the module text); before_v1: not yet past V1."""
     ok = np.nan_to_num(l_res_m, nan=-np.inf) >= 0.0
-    before_v1 = v_tas_mps < v1_tas_mps
     code = np.where(before_v1, np.where(ok, GO, NO_GO), np.where(ok, GO_COMMITTED, GO_ENERGY_SHORT))
     if deficit is not None:
         code = np.where(before_v1 & (deficit > 0.5), NO_GO_DEFICIT, code)

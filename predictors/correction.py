@@ -73,6 +73,7 @@ class Samples:
         None  # 1.0 airborne with the gear up: the measured n_x is the climb-out rate
     )
     e_cross_m: Arr | None = None  # kinetic energy across the track (crosswind), as a height
+    v_indicated_mps: Arr | None = None  # the airspeed as the crew reads it (gusts in it), TAS
 
     @property
     def headwind_mps(self) -> Arr:

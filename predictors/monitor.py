@@ -26,7 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dynamics.energy_height import energy_height_m
-from predictors.advisory import DeficitDetector, advisory_codes, stop_point_m
+from predictors.advisory import DeficitDetector, advisory_codes, past_v1, stop_point_m
 from predictors.correction import (
     Constants,
     Distances,
@@ -280,6 +280,7 @@ class Monitor:
         self._prev: tuple[float, float] | None = None  # (x, D) of the last judged sample
         self._tau0: float | None = None  # the thrust level held over from the last slice
         self._n = 0  # samples fed so far
+        self._past_v1 = False  # the airspeed has reached V1 (in an earlier slice)
         self.i_tvv: int | None = None  # index of the sample where X_TVV was called
         self.samples: Samples | None = None  # the last slice's inputs as the monitor saw them
         self.last: dict[str, float] = {}
@@ -389,6 +390,7 @@ class Monitor:
             self.cfg.filter_tau_s,
             ((np.asarray(gear_up) > 0.5) & (g < 0.5)).astype(float),
             e_cross,
+            np.asarray(v_tas_mps, dtype=float),
         )
         return self.judge(smp, act)
 
@@ -428,6 +430,10 @@ class Monitor:
                 flags[i] = 1.0
         self._n += n
         l_res = runway_reserve_m(c.runway_length_m, x, d_corr)
+        v_ind = smp.v_tas_mps if smp.v_indicated_mps is None else smp.v_indicated_mps
+        committed = past_v1(v_ind, c.v1_tas_mps, self._past_v1)
+        if n:
+            self._past_v1 = bool(committed[-1])
         x_stop = stop_point_m(x, smp.vg_mps, c.braking_decel_mps2)
         out = {
             "t_s": smp.t_s,
@@ -450,7 +456,7 @@ class Monitor:
             "possible": possible,
             "x_stop_pred_m": x_stop,
             "stop_margin_m": c.asda_end_m - x_stop,
-            "advisory": advisory_codes(advise, smp.v_tas_mps, c.v1_tas_mps, l_res, flags),
+            "advisory": advisory_codes(advise, ~committed, l_res, flags),
         }
         if n:
             self.last = {k: float(v[-1]) for k, v in out.items()}

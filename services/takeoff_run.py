@@ -24,7 +24,7 @@ from dynamics.scenario_input import derive
 from dynamics.takeoff import ENERGY_GAIN_NAMES, TakeoffSim
 from dynamics.takeoff_data import TakeoffData
 from dynamics.units import G0_MPS2
-from predictors.advisory import ADVISORY_TEXT, NO_GO, NO_GO_DEFICIT
+from predictors.advisory import ADVISORY_TEXT, NO_GO, NO_GO_DEFICIT, past_v1
 from predictors.correction import Constants
 from predictors.monitor import MonitorConfig, Prediction, active_time_s, predict_series
 from predictors.truth import Truth, rms, truth_from_run
@@ -235,9 +235,10 @@ def assess(sim: TakeoffSim) -> RunResult:
 def _advisory_summary(pred: Prediction, ser: dict[str, np.ndarray], c: Constants) -> dict[str, Any]:
     """The advisory at V1 (the decision), and where it first said NO-GO before V1."""
     adv = pred.advisory
-    before = (pred.active > 0.5) & (ser["tas_mps"] < c.v1_tas_mps)
+    committed = past_v1(ser["tas_mps"], c.v1_tas_mps)
+    before = (pred.active > 0.5) & ~committed
     idx = np.nonzero(before)[0]
-    reached_v1 = bool(np.any((pred.active > 0.5) & (ser["tas_mps"] >= c.v1_tas_mps)))
+    reached_v1 = bool(np.any((pred.active > 0.5) & committed))
     at_v1 = int(adv[idx[-1]]) if len(idx) and reached_v1 else None
     nogo = np.nonzero(before & ((adv == NO_GO) | (adv == NO_GO_DEFICIT)))[0]
     return {

@@ -14,6 +14,7 @@ import pytest
 from dynamics.scenario import Scenario
 from dynamics.scenario_input import derive, load_scenario
 from dynamics.units import G0_MPS2
+from predictors.advisory import GO_ENERGY_SHORT, NO_GO, past_v1
 from predictors.correction import Constants, Samples, corrected_distances
 from predictors.energy import (
     air_path_to_energy_m,
@@ -436,3 +437,28 @@ def test_failure_after_the_possible_call_is_not_scored() -> None:
     assert t_fail is not None
     assert not s["tvv_scored"] and s["tvv_error_m"] is None
     assert "engine failed after" in s["truth_note"]
+
+
+def test_past_v1_the_decision_stays_made_whatever_a_gust_does_to_the_airspeed() -> None:
+    """The airspeed reaches V1 (60 m/s here) and a gust takes it back to 58 m/s: the crew is
+    committed from the first sample at V1 on, fed in one slice or sample by sample; in a
+    roll short of energy the advisory is then 'GO, energy short', never NO-GO again."""
+    v = np.array([50.0, 55.0, 59.9, 60.0, 61.0, 58.0, 59.0, 62.0])
+    assert past_v1(v, 60.0).tolist() == [False, False, False, True, True, True, True, True]
+    assert past_v1(v[:2], 60.0, already=True).all()
+    n = len(v)
+    t = np.arange(n) * 0.5
+
+    def feed(one_by_one: bool) -> np.ndarray:
+        m = Monitor(C, MonitorConfig("raw", {}, 0.0, 0.5))
+        m.thrust_set(0.0)
+        args = (t, 30.0 * t, np.zeros(n), v, v, np.full(n, 0.0005), np.ones(n), np.zeros(n))
+        if not one_by_one:
+            return m.update_many(*args)["advisory"]
+        return np.array(
+            [m.update_many(*(a[i : i + 1] for a in args))["advisory"][0] for i in range(n)]
+        )
+
+    for one_by_one in (False, True):
+        adv = feed(one_by_one)  # n_x below eps: L_res = -inf throughout
+        assert adv.tolist() == [NO_GO] * 3 + [GO_ENERGY_SHORT] * 5
