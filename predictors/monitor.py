@@ -45,10 +45,13 @@ BRAKE_RELEASE_SETTLE_S = 0.3
 FAST_TAU_S = 0.25
 """The n_x filter's fast companion, s (NxFilter)."""
 DROP_G = 0.02
-"""A fall of n_x this much below the slow filter, on the ground, is a loss of thrust, g."""
+"""A fall of the fast companion this much below the slow filter, while watched (on the wheels,
+once the speed along the track in the mean air is valid), is a loss of thrust, g."""
 TRACK_S = 3.0
-"""After a loss of thrust the slow filter follows the fast companion this long, s: a failed
-engine's thrust runs down over 2-3 s, and the energy call waits on the filter otherwise."""
+"""After a loss of thrust the filtered n_x is the fast companion this long, s: a failed
+engine's thrust runs down over 2-3 s, and the energy call waits on the filter otherwise.
+(Samples.lag_s stays the slow filter's: meanwhile the thrust-level solve and the deficit
+detector assume 1 s of lag where there is 0.25 s.)"""
 AIR_DATA_VALID_MPS = 15.0
 """Below this true airspeed the air data's wind (speed and direction) is not used, m/s."""
 
@@ -82,9 +85,10 @@ class NxFilter:
     with a fast companion that catches a sudden loss of thrust on the ground.
 
     The slow filter (tau_s) smooths gusts and runway bumps; a fast one (FAST_TAU_S) runs beside
-    it, and when the fast one has fallen DROP_G below the slow one on the ground, the slow one
-    joins it: an engine failure shows at once, while gusts (which move n_x by a few mg; at
-    most 15 mg between the two in moderate turbulence) never trigger it.
+    it, and when the fast one has fallen DROP_G below the slow one while watched, the output is
+    the fast one for TRACK_S, then the slow filter again from there: an engine failure shows
+    at once, while gusts (which move n_x by a few mg; at most 15 mg between the two in
+    moderate turbulence) never trigger it.
     """
 
     def __init__(self, tau_s: float) -> None:
@@ -95,11 +99,13 @@ class NxFilter:
         self._track_until_s = -math.inf
 
     def restart(self) -> None:
-        """Start again from the next sample's value."""
+        """Start again from the next sample's value (both filters; no loss of thrust seen)."""
         self._y = None
+        self._track_until_s = -math.inf
 
-    def update(self, t_s: float, nx: float, on_ground: bool = False) -> float:
-        """One sample in (time s, n_x in g), the filtered n_x out."""
+    def update(self, t_s: float, nx: float, watch: bool = False) -> float:
+        """One sample in (time s, n_x in g), the filtered n_x out; watch: look for a loss of
+        thrust (on the wheels, at a valid speed)."""
         if self._y is None or self._t is None or self._fast is None:
             self._y = self._fast = nx
         else:
@@ -109,7 +115,7 @@ class NxFilter:
             self._y = self._y + a * (nx - self._y)
             b = 1.0 - math.exp(-dt / FAST_TAU_S)
             self._fast = self._fast + b * (nx - self._fast)
-            if on_ground and self._y - self._fast > DROP_G:
+            if watch and self._y - self._fast > DROP_G:
                 self._track_until_s = t_s + TRACK_S
             if t_s <= self._track_until_s:
                 self._y = self._fast
@@ -372,8 +378,9 @@ class Monitor:
                         nx *= math.sqrt(track2 + across * across) / v_track
                         v[i] = v_track
                         e_cross[i] = energy_height_m(0.0, across)
-            # a loss of thrust is looked for on the wheels once the airspeed means something
-            # (slower, in a crosswind, n_x per metre of track is ill-conditioned)
+            # a loss of thrust is looked for on the wheels once the speed along the track in
+            # the mean air is valid (slower, in a crosswind, n_x per metre of track is
+            # ill-conditioned)
             watch = bool(on_ground[i] > 0.5) and speed >= AIR_DATA_VALID_MPS
             nx_f[i] = self.filter.update(t, nx, watch)
             if self.t_thrust_set_s is not None and t >= self.t_thrust_set_s - 1e-9:

@@ -14,7 +14,7 @@ import pytest
 from dynamics.scenario import Scenario
 from dynamics.scenario_input import derive, load_scenario
 from dynamics.units import G0_MPS2
-from predictors.advisory import GO_ENERGY_SHORT, NO_GO, past_v1
+from predictors.advisory import GO_ENERGY_SHORT, NO_GO, NO_GO_DEFICIT, past_v1
 from predictors.correction import Constants, Samples, corrected_distances
 from predictors.energy import (
     air_path_to_energy_m,
@@ -24,7 +24,7 @@ from predictors.energy import (
     kinematic_ground_distance_m,
     runway_reserve_m,
 )
-from predictors.monitor import Monitor, MonitorConfig, active_time_s, predict_series
+from predictors.monitor import AirMotion, Monitor, MonitorConfig, active_time_s, predict_series
 from predictors.truth import energy_point_m
 from services.table1 import table1
 from services.takeoff_run import RunResult, event_times_s, run_scenario
@@ -304,9 +304,9 @@ def test_far_obstacle_possible_from_the_start(mass_kg: float, height_m: float) -
 @pytest.mark.parametrize(("mass_kg", "t_fail_s"), [(105_000.0, 15.0), (103_000.0, 20.0)])
 def test_engine_failure_detected_before_v1(mass_kg: float, t_fail_s: float) -> None:
     """An engine failed well before V1, takeoff continued, energy not there by the obstacle
-    (truth: not possible): L_res goes negative before V1, within 2.5 s (reported in the
-    note: 1.7-2.3 s, of which ~1.2 s the engine's run-down and 0.5 s the filter), and the
-    advisory says NO-GO with a stop still possible."""
+    (truth: not possible): L_res goes negative before V1, within 1.6 s (1.33 / 1.53 s
+    measured; 1.40 / 1.67 s while the filter only stayed within 0.02 g of its fast companion,
+    most of it the engine's run-down), and the advisory says NO-GO with a stop still possible."""
     r = _run(
         "x", (("mass.gross_kg", mass_kg), ("failure.engine", 1), ("failure.at_time_s", t_fail_s))
     )
@@ -319,7 +319,7 @@ def test_engine_failure_detected_before_v1(mass_kg: float, t_fail_s: float) -> N
     assert len(neg)
     t_det = float(ser["t_s"][neg[0]])
     assert t_det < t_v1
-    assert t_det - t_f <= 2.5
+    assert t_det - t_f <= 1.6
     assert s["advisory_at_v1"].startswith("NO-GO")
     assert s["stop_margin_at_v1_m"] > 0
 
@@ -462,3 +462,44 @@ def test_past_v1_the_decision_stays_made_whatever_a_gust_does_to_the_airspeed() 
     for one_by_one in (False, True):
         adv = feed(one_by_one)  # n_x below eps: L_res = -inf throughout
         assert adv.tolist() == [NO_GO] * 3 + [GO_ENERGY_SHORT] * 5
+
+
+def test_past_v1_is_read_on_the_indicator_not_the_mean_air_speed() -> None:
+    """In gusts the monitor reckons GO / NO-GO with the speed in the mean air, but the crew
+    passes V1 on the indicator: a gust that shows 61 m/s for one sample (V1 60 m/s) while the
+    mean-air speed stays near 55 commits the advisory from that sample on."""
+    n = 8
+    t = np.arange(n) * 0.5
+    vg = np.full(n, 55.0)
+    tas = vg.copy()
+    tas[4] = 61.0  # a headwind gust of 6 m/s on one sample
+    wind_along = vg - tas  # the air-data wind: ground velocity minus air velocity
+    m = Monitor(C, MonitorConfig("raw", {}, 0.0, 0.5, "mean_air"))
+    m.thrust_set(0.0)
+    out = m.update_many(
+        t,
+        vg * t,
+        np.zeros(n),
+        tas,
+        vg,
+        np.full(n, 0.0005),
+        np.ones(n),
+        np.zeros(n),
+        air=AirMotion(np.zeros(n), np.zeros(n), wind_along, np.zeros(n)),
+    )
+    assert np.all(m.samples is not None and m.samples.v_tas_mps < 60.0)  # mean-air: below V1
+    assert out["advisory"].tolist() == [NO_GO] * 4 + [GO_ENERGY_SHORT] * 4
+
+
+def test_no_nogo_after_the_airspeed_has_reached_v1_in_moderate_gusts() -> None:
+    """Moderate gusts, 105 t comfortable, seed 120: the airspeed reaches V1, a gust puts it
+    back below, and the advisory series shows no NO-GO from the first crossing on (it showed
+    'acceleration below the card' 200 m past V1 before the latch)."""
+    path = ROOT / "scenarios" / "heldout" / "moderate_105t_comfortable.toml"
+    r = run_scenario(derive(load_scenario(path), {"weather.turbulence_seed": 120}))
+    ser = r.series
+    i_v1 = int(np.flatnonzero(ser["tas_mps"] >= r.constants.v1_tas_mps)[0])
+    assert np.any(ser["tas_mps"][i_v1:] < r.constants.v1_tas_mps)  # the gust did dip below
+    after = ser["advisory"][i_v1:]
+    assert not np.any(np.isin(after, (NO_GO, NO_GO_DEFICIT)))
+    assert r.summary["outcome"] == "cleared" and not r.summary["false_nogo"]

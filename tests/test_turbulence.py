@@ -272,6 +272,16 @@ def test_nx_filter_follows_a_thrust_loss_at_once_on_the_ground_only() -> None:
     step_t = float(later[-1]) + dt
     y_step = f.update(step_t, 0.3, True)  # a rise after the tracking ends: the slow filter
     assert y_step == pytest.approx(0.2 + 0.1 * (1 - math.exp(-dt / tau)), abs=1e-6)
+    # a restart (takeoff thrust set) during the tracking ends it: slow from the next value
+    g = NxFilter(tau)
+    g.update(-dt, 0.3, True)
+    for ti in t:
+        g.update(float(ti), 0.2, True)
+    g.restart()
+    g.update(t_end, 0.2, False)
+    assert g.update(t_end + dt, 0.3, False) == pytest.approx(
+        0.2 + 0.1 * (1 - math.exp(-dt / tau)), abs=1e-12
+    )
 
 
 def test_the_data_card_is_computed_for_the_mean_wind_without_gusts() -> None:
