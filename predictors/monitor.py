@@ -20,7 +20,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import Any, ClassVar, Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -210,14 +210,21 @@ class AirMotion:
     wind_along_mps: Arr
     wind_across_mps: Arr
 
+    COLUMNS: ClassVar[tuple[str, ...]] = (
+        "vy_mps",
+        "climb_mps",
+        "wind_along_mps",
+        "wind_across_mps",
+    )
+    """The recorded columns it is made of, in the order of its fields."""
+
     @staticmethod
     def of(series: Mapping[str, Arr]) -> AirMotion | None:
         """The air motion columns of a recorded series, or None when it has none (a series
         of an earlier version, or a synthetic one: the true airspeed is used as it is)."""
-        names = ("vy_mps", "climb_mps", "wind_along_mps", "wind_across_mps")
-        if not all(k in series for k in names):
+        if not all(k in series for k in AirMotion.COLUMNS):
             return None
-        return AirMotion(*(np.asarray(series[k], dtype=float) for k in names))
+        return AirMotion(*(np.asarray(series[k], dtype=float) for k in AirMotion.COLUMNS))
 
 
 @dataclass
@@ -240,6 +247,7 @@ class Prediction:
     x_stop_m: Arr  # where a reject now would stop
     stop_margin_m: Arr  # ASDA end minus the predicted stop point (negative: a stop overruns)
     advisory: Arr  # advisory codes (predictors.advisory)
+    past_v1: Arr  # 1 once the airspeed has reached V1 (the crew committed)
     x_tvv_m: float | None
     t_tvv_s: float | None
     possible_from_start: bool
@@ -464,6 +472,7 @@ class Monitor:
             "x_stop_pred_m": x_stop,
             "stop_margin_m": c.asda_end_m - x_stop,
             "advisory": advisory_codes(advise, ~committed, l_res, flags),
+            "past_v1": committed.astype(float),
         }
         if n:
             self.last = {k: float(v[-1]) for k, v in out.items()}
@@ -496,6 +505,7 @@ class Monitor:
             x_stop_m=out["x_stop_pred_m"],
             stop_margin_m=out["stop_margin_m"],
             advisory=out["advisory"],
+            past_v1=out["past_v1"],
             x_tvv_m=self.detector.x_tvv_m,
             t_tvv_s=self.detector.t_tvv_s,
             possible_from_start=self.detector.possible_from_start,

@@ -170,7 +170,7 @@ class LiveRun:
             c("wow_main"),
             (c("gear_pos") < 0.02).astype(float),
             t_active_s=self._t_active,
-            air=AirMotion(c("vy_mps"), c("climb_mps"), c("wind_along_mps"), c("wind_across_mps")),
+            air=AirMotion.of({k: c(k) for k in AirMotion.COLUMNS}),
         )
         ev = p.events()
         callouts = tuple(self._callouts)

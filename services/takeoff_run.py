@@ -24,7 +24,7 @@ from dynamics.scenario_input import derive
 from dynamics.takeoff import ENERGY_GAIN_NAMES, TakeoffSim
 from dynamics.takeoff_data import TakeoffData
 from dynamics.units import G0_MPS2
-from predictors.advisory import ADVISORY_TEXT, NO_GO, NO_GO_DEFICIT, past_v1
+from predictors.advisory import ADVISORY_TEXT, NO_GO, NO_GO_DEFICIT
 from predictors.correction import Constants
 from predictors.monitor import MonitorConfig, Prediction, active_time_s, predict_series
 from predictors.truth import Truth, rms, truth_from_run
@@ -217,7 +217,7 @@ def assess(sim: TakeoffSim) -> RunResult:
             "d_v1_error_rms_m": _r(rms(err_v1)),
             "d_vr_error_rms_m": _r(rms(err_vr)),
             "x_dp_error_rms_m": _r(rms(err_dp[act & (x <= (truth.x_dp_true_m or np.inf))])),
-            **_advisory_summary(pred, ser, c),
+            **_advisory_summary(pred, ser),
         }
     )
     clear = s["outcome"] == "cleared" and (s["obstacle_clearance_m"] or 0.0) >= CLEARANCE_MARGIN_M
@@ -232,10 +232,10 @@ def assess(sim: TakeoffSim) -> RunResult:
     return RunResult(s, cols, pred, truth, c, cfg)
 
 
-def _advisory_summary(pred: Prediction, ser: dict[str, np.ndarray], c: Constants) -> dict[str, Any]:
+def _advisory_summary(pred: Prediction, ser: dict[str, np.ndarray]) -> dict[str, Any]:
     """The advisory at V1 (the decision), and where it first said NO-GO before V1."""
     adv = pred.advisory
-    committed = past_v1(ser["tas_mps"], c.v1_tas_mps)
+    committed = pred.past_v1 > 0.5
     before = (pred.active > 0.5) & ~committed
     idx = np.nonzero(before)[0]
     reached_v1 = bool(np.any((pred.active > 0.5) & committed))
