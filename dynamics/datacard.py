@@ -10,8 +10,15 @@ Three candidates between VMCG and VR are flown and the distances interpolated (q
 V1, both are smooth and monotone there); V1 is where the margins to the declared distances
 are equal: ASDA - ASD(V1) = TODA - TOD(V1), capped at VR and floored at VMCG (balanced
 field when TODA = ASDA). The mean braking deceleration of the stop runs is kept for the
-monitor's accelerate-stop prediction. The card is computed for the reported conditions: the
-mean wind, no gusts or turbulence.
+monitor's accelerate-stop prediction. The card is computed for what the crew knows: the
+reported conditions (the mean wind, no gusts or turbulence), the mass it computes with, the
+rated thrust (reduced, on the comfortable procedure, for the declared distances) and the
+surface's friction; not the engines' or the runway's actual scatter.
+
+The all-engine run is the **climb-out** too: flown with the obstacle's height (the climb's
+setpoint) until the energy over it, it gives the n_x the roll should show and the energy the
+takeoff gains per metre from VR on, both in the track's frame of the mean air mass, which the
+monitor's `card` correction flies the rest of the path with (METHOD.md section 4).
 """
 
 from __future__ import annotations
@@ -22,17 +29,20 @@ from typing import Any
 
 import numpy as np
 
+from dynamics.air_data import TRACK_MIN_MPS, track_frame
+from dynamics.pilot import takeoff_roll_start_s
 from dynamics.scenario import Scenario
 from dynamics.scenario_input import derive, scenario_from_dict
 from dynamics.takeoff import TakeoffSim
-from dynamics.takeoff_data import STOP_ALLOWANCE_S, DataCard, book_data
+from dynamics.takeoff_data import STOP_ALLOWANCE_S, ClimbOut, DataCard, book_data
 from dynamics.units import KMH_MPS
 
 
-def _fly(sc: Scenario) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
-    """Fly one card run (ended at 35 ft, or when stopped): its summary and series."""
+def _fly(sc: Scenario, stop_at: str = "35ft") -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """Fly one card run (ended at 35 ft, at the energy point, or when stopped): its summary
+    and series."""
     sim = TakeoffSim(sc, book_data(sc))
-    sim.stop_at = "35ft" if not sc.reject.enabled else None
+    sim.stop_at = stop_at if not sc.reject.enabled else None
     sim.run()
     return sim.summary(), sim.series
 
@@ -76,33 +86,81 @@ def _stop_distance(sc: Scenario, v1_kmh: float) -> tuple[float | None, float | N
     return ev["stopped"]["x_m"] + STOP_ALLOWANCE_S * v_gs, decel
 
 
-def _aeo_distance(
-    sc: Scenario, v1_kmh: float
-) -> tuple[float | None, tuple[tuple[float, float], ...]]:
-    """1.15 x the all-engine distance to 35 ft, and the n_x(V) the roll shows on the way."""
-    s, ser = _fly(
-        derive(
-            sc,
-            {
-                "procedure.v1_kmh": v1_kmh,
-                "failure.engine": 0,
-                "failure.at_v1": False,
-                "failure.at_time_s": None,
-                "failure.at_speed_kmh": None,
-                "failure.at_position_m": None,
-                "reject.enabled": False,
-            },
-        )
+def _air_profile(ser: dict[str, np.ndarray], t_from_s: float) -> tuple[tuple[float, float], ...]:
+    """The energy a run gains per ground metre from t_from on: (E m, dE/dX) on 40 energies."""
+    a = ser["t_s"] >= t_from_s
+    if a.sum() <= 10:
+        return ()
+    e = np.maximum.accumulate(ser["energy_height_m"][a])  # the energy as a coordinate
+    keep = np.concatenate(([True], np.diff(e) > 1e-6))
+    e, x = e[keep], ser["x_m"][a][keep]
+    if len(e) <= 10:
+        return ()
+    grid = np.linspace(float(e[0]), float(e[-1]), 40)
+    dedx = np.gradient(grid, np.interp(grid, e, x))
+    return tuple((float(g), float(d)) for g, d in zip(grid, dedx, strict=True))
+
+
+ENGINE_OUT_AT_VR_FRACTION = 0.5
+"""The climb-out with an engine out has it fail at this fraction of VR (CAS): early enough
+that the roll after it shows the thrust the monitor would measure one engine out."""
+SPOOL_DOWN_S = 4.0
+"""A failed engine's thrust has run down this long after the failure, s."""
+
+
+def _climb_run(sc: Scenario, vr_mps: float, engine_out: bool) -> Scenario:
+    """The climb-out's scenario: V1 at VR (CAS m/s); all engines, or the critical one failing
+    at ENGINE_OUT_AT_VR_FRACTION of VR."""
+    v_fail_kmh = ENGINE_OUT_AT_VR_FRACTION * vr_mps / KMH_MPS
+    return derive(
+        sc,
+        {
+            "procedure.v1_kmh": vr_mps / KMH_MPS,
+            "failure.engine": 1 if engine_out else 0,
+            "failure.at_v1": False,
+            "failure.at_time_s": None,
+            "failure.at_speed_kmh": v_fail_kmh if engine_out else None,
+            "failure.at_position_m": None,
+            "reject.enabled": False,
+        },
     )
-    ts = next((e["t_s"] for e in s["events"] if e["name"] == "thrust_set"), 0.0)
-    t_vr = next((e["t_s"] for e in s["events"] if e["name"] == "vr"), float("inf"))
-    m = (ser["t_s"] >= ts) & (ser["t_s"] <= t_vr) & (ser["wow_main"] > 0.5)
-    v, n = ser["tas_mps"][m], ser["nx"][m]
-    prof: tuple[tuple[float, float], ...] = ()
-    if len(v) > 4:
-        grid = np.linspace(float(v.min()), float(v.max()), 24)
-        prof = tuple((float(g), float(np.interp(g, v, n))) for g in grid)
-    return (None if s["x_35ft_m"] is None else 1.15 * s["x_35ft_m"]), prof
+
+
+def _roll(
+    ser: dict[str, np.ndarray], t_from_s: float, t_vr_s: float
+) -> tuple[tuple[float, float, float, float], ...]:
+    """A run's roll from t_from to VR: (t s, speed along the track m/s, ground speed m/s, n_x
+    per metre of track), in the track's frame of the (gust-free) air."""
+    v_track, gain, _ = track_frame(
+        ser["gs_mps"],
+        ser["vy_mps"],
+        ser["climb_mps"],
+        ser["wind_along_mps"],
+        ser["wind_across_mps"],
+    )
+    v = np.where(v_track <= TRACK_MIN_MPS, ser["tas_mps"], v_track)
+    n = ser["nx"] * gain
+    m = (ser["t_s"] >= t_from_s) & (ser["t_s"] <= t_vr_s) & (ser["wow_main"] > 0.5)
+    cols = zip(ser["t_s"][m], v[m], ser["gs_mps"][m], n[m], strict=True)
+    return tuple((float(a), float(b), float(c), float(d)) for a, b, c, d in cols)
+
+
+def fly_climb_out(sc: Scenario, vr_mps: float) -> ClimbOut:
+    """Fly the takeoff with V1 at VR (CAS m/s) to the energy over the obstacle, with all
+    engines and with the critical engine failing early in the roll: their rolls' n_x and
+    the energy they gain per ground metre from VR on (track frame)."""
+    runs = []
+    for out in (False, True):
+        s, ser = _fly(_climb_run(sc, vr_mps, engine_out=out), "energy")
+        ev = {e["name"]: e["t_s"] for e in s["events"]}
+        t_vr = ev.get("vr", float("inf"))
+        if out:  # the roll once the failed engine has run down
+            t_from = ev.get("engine_failure", t_vr) + SPOOL_DOWN_S
+        else:  # from when the monitor judges
+            t_from = takeoff_roll_start_s(ev) or 0.0
+        runs.append((s, _roll(ser, t_from, t_vr), _air_profile(ser, t_vr)))
+    (s_all, roll_all, air_all), (_, roll_out, air_out) = runs
+    return ClimbOut(roll_all, air_all, s_all["x_35ft_m"], roll_out, air_out)
 
 
 def _interp_root(v: np.ndarray, f: np.ndarray) -> float | None:
@@ -117,9 +175,16 @@ def _interp_root(v: np.ndarray, f: np.ndarray) -> float | None:
 
 
 def compute_card(
-    sc: Scenario, vr_mps: float, v2_mps: float, vmcg_mps: float, toda: float, asda: float
+    sc: Scenario,
+    vr_mps: float,
+    v2_mps: float,
+    vmcg_mps: float,
+    toda: float,
+    asda: float,
+    climb: ClimbOut,
 ) -> DataCard:
-    """The balanced-field card for a scenario whose VR, V2 and VMCG are known (CAS).
+    """The balanced-field card for a scenario whose VR, V2 and VMCG are known (CAS), with its
+    all-engine takeoff flown already.
 
     The card's runs fly on an unbounded runway; the declared distances (from brake release)
     only enter the comparison.
@@ -129,7 +194,7 @@ def compute_card(
     if cands[-1] - cands[0] < 0.5:
         cands = np.array([vr_mps - 1.0, vr_mps - 0.5, vr_mps])
     kmh = cands / KMH_MPS
-    aeo, prof = _aeo_distance(sc, float(kmh[-1]))
+    aeo = None if climb.x_35ft_m is None else 1.15 * climb.x_35ft_m
     go = [_go_distance(sc, float(k)) for k in kmh]
     stops = [_stop_distance(sc, float(k)) for k in kmh]
     asd = [x[0] for x in stops]
@@ -153,7 +218,7 @@ def compute_card(
             "engine-out climb",
             decel,
             False,
-            prof,
+            climb,
         )
     go_a = np.array(go, dtype=float)
     asd_a = np.array(asd, dtype=float)
@@ -191,7 +256,7 @@ def compute_card(
         limiting,
         decel,
         feasible,
-        prof,
+        climb,
     )
 
 
@@ -200,36 +265,42 @@ CALM = {"turbulence": "none", "turbulence_seed": 1, "gust_mps": 0.0, "gust_until
 
 
 def _card_key(sc: Scenario) -> str:
+    """What the card depends on (what the crew knows), as a canonical JSON string."""
     d = sc.model_dump(mode="json")
-    for k in (
-        "name",
-        "description",
-        "failure",
-        "reject",
-        "prediction",
-        "obstacle",
-        "random",
-        "expect",
-    ):
+    for k in ("name", "description", "failure", "reject", "prediction", "random", "expect"):
         d.pop(k, None)
     d["procedure"].pop("v1_kmh", None)
+    d["obstacle"].pop("distance_m", None)  # the climb-out depends on the height only
     d["weather"].update(CALM)
+    d["engines"]["thrust_factor"] = 1.0  # the rated thrust: the delivered is not known
+    d["airfield"]["friction_factor"] = 1.0  # the surface's friction: the scatter is not known
     d["sim"]["seed"] = 0  # the accelerometer's: the card's runs do not read it
     return json.dumps(d, sort_keys=True)
 
 
-@functools.lru_cache(maxsize=256)
-def _card_cached(key: str, vr_mps: float, v2_mps: float, vmcg_mps: float) -> DataCard:
+def _card_scenario(key: str) -> tuple[Scenario, Scenario]:
+    """(the scenario as reported, the card runs' scenario: an unbounded runway, no obstacle,
+    the crew's thrust setting for the declared distances)."""
     data = json.loads(key)
+    data["obstacle"]["distance_m"] = 10.0
     probe = scenario_from_dict(data)
-    toda, asda = probe.airfield.toda_eff_m, probe.airfield.asda_eff_m
+    # the crew's thrust: reduced for the declared distances, not for the card's long runway
+    data["procedure"]["reduced_thrust"] = book_data(probe).thrust_fraction
     data["obstacle"] = {"height_m": 0.0, "distance_m": 10.0}
     data["sim"]["energy_cap_m"] = 0.0
     data["airfield"].update(
         runway_length_m=6000.0, toda_m=None, asda_m=None, lineup_allowance_m=0.0
     )
     data["sim"]["max_time_s"] = 200.0
-    return compute_card(scenario_from_dict(data), vr_mps, v2_mps, vmcg_mps, toda, asda)
+    return probe, scenario_from_dict(data)
+
+
+@functools.lru_cache(maxsize=256)
+def _card_cached(key: str, vr_mps: float, v2_mps: float, vmcg_mps: float) -> DataCard:
+    probe, base = _card_scenario(key)
+    toda, asda = probe.airfield.toda_eff_m, probe.airfield.asda_eff_m
+    climb = fly_climb_out(derive(base, {"obstacle.height_m": probe.obstacle.height_m}), vr_mps)
+    return compute_card(base, vr_mps, v2_mps, vmcg_mps, toda, asda, climb)
 
 
 def data_card(sc: Scenario, vr_mps: float, v2_mps: float, vmcg_mps: float) -> DataCard:

@@ -55,6 +55,9 @@ class State:
     alpha_rad: float
     beta_rad: float
     nx: float  # specific force along the air velocity over g (the method's n_x)
+    f_body_g: tuple[
+        float, float, float
+    ]  # specific force at the CG, body axes (fwd, right, down), g
     nx_pilot: float  # JSBSim's body-axis n-pilot-x-norm, for comparison
     nz: float
     wow_main: bool
@@ -480,6 +483,7 @@ class FlightModel:
             alpha_rad=alpha,
             beta_rad=beta,
             nx=nx,
+            f_body_g=(fx / w_lbs, fy / w_lbs, fz / w_lbs),
             nx_pilot=nx_pilot,
             nz=nz,
             wow_main=any(wg[i]() > 0.5 for i in self.i_main),

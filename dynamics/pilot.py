@@ -18,12 +18,30 @@ right; aileron + = roll right. Pedal command u here: + = yaw right.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from enum import StrEnum
 
 from dynamics.energy_control import ClimbProfile, EnergyController
 from dynamics.model import State
 from dynamics.units import KT_MPS
+
+BRAKE_RELEASE_SETTLE_S = 0.3
+"""After a brake release at takeoff thrust the wheels take a moment to roll free, s."""
+
+
+def takeoff_roll_start_s(event_times_s: Mapping[str, float]) -> float | None:
+    """When the roll at takeoff thrust begins, from a run's event times so far, s (None: not
+    yet); the monitor judges from then on.
+
+    Takeoff thrust set with the brakes released: for a rolling start the thrust-set moment;
+    for a standing start (brakes held at takeoff thrust) the brake release plus
+    BRAKE_RELEASE_SETTLE_S.
+    """
+    if "thrust_set" not in event_times_s:
+        return None
+    t_ts, t_br = event_times_s["thrust_set"], event_times_s.get("brake_release", 0.0)
+    return t_ts if t_ts > t_br else t_br + BRAKE_RELEASE_SETTLE_S
 
 
 class Phase(StrEnum):

@@ -6,7 +6,7 @@ import math
 from dataclasses import dataclass
 from typing import Literal, get_args
 
-from dynamics.air_data import air_data_wind_mps
+from dynamics.air_data import air_data_wind_mps, specific_force_runway_g
 from dynamics.energy_height import energy_height_m
 from dynamics.model import State
 from dynamics.pilot import Phase
@@ -61,6 +61,9 @@ SERIES_COLUMNS = (
     "v_mean_air_mps",
     "wind_along_mps",
     "wind_across_mps",
+    "f_along_g",
+    "f_across_g",
+    "f_up_g",
 )
 """The recorded time series, one value per sample (SI; names carry the units)."""
 COLUMN = {k: i for i, k in enumerate(SERIES_COLUMNS)}
@@ -142,6 +145,7 @@ def state_row(
         v_mean_air_mps,
         wind_along,
         wind_across,
+        *specific_force_runway_g(st),
     )
 
 

@@ -338,6 +338,12 @@ class PredictionSettings(Strict):
         description="the speed the energy is reckoned with: the true airspeed (gusts in it), "
         "or the speed relative to the mean air mass (the mean wind estimated from air data)",
     )
+    climb_out: Literal["card", "fitted"] | None = Field(
+        default=None,
+        description="the energy correction's rest of the path: the data card's roll and "
+        "climb-outs, flown in the model for the reported conditions (unset: the same; the "
+        "fitted shape where there is no card), or the fitted shape and drop",
+    )
     sensor: Literal["ideal", "mems"] = "ideal"
     sensor_bias_mg: Annotated[
         float | None,

@@ -49,7 +49,7 @@ class TakeoffSim:
     def __init__(self, sc: Scenario, data: TakeoffData) -> None:
         self.sc = sc
         self.data = data
-        self.stop_at: str | None = None  # "35ft": end the run there (data-card runs)
+        self.stop_at: str | None = None  # data-card runs: "35ft", or "energy" (and 35 ft)
         self.at = aircraft_type(sc.aircraft)
         at = self.at
         self.env = Environment.from_scenario(sc)
@@ -398,6 +398,10 @@ class TakeoffSim:
                 self.x_energy_tas_m = self._energy_point_m(
                     "energy_reached_tas", st, pv, lambda s: s.tas_mps
                 )
+        reached = None not in (self.x_energy_m, self.x_energy_tas_m) and "35ft" in self.log.seen
+        if self.stop_at == "energy" and reached:
+            self._finish("cleared", "data-card run: stopped at the energy point and 35 ft")
+            return
         # ground outcomes
         if p.phase == Phase.STOPPED:
             self.log.log("stopped", st)
@@ -583,10 +587,7 @@ class TakeoffSim:
 
     def result(self) -> TakeoffResult:
         """Summary and time series as arrays."""
-        return TakeoffResult(
-            summary=self.summary(),
-            series=dict(self.series),
-        )
+        return TakeoffResult(summary=self.summary(), series=dict(self.series))
 
 
 @dataclass

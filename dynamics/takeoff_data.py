@@ -2,7 +2,8 @@
 
 `book_data` computes what needs no flight (the flight-manual speeds with the scenario's
 overrides, the reduced-thrust setting, the true V2 the truth is judged against);
-`dynamics.preflight` adds the balanced-field card, which is flown in the model. A
+`dynamics.preflight` adds the balanced-field card (with the all-engine takeoff it expects, the
+climb-out), which is flown in the model. A
 `TakeoffSim` is given these data: it does not compute them itself.
 """
 
@@ -24,6 +25,26 @@ STOP_ALLOWANCE_S = 2.0
 
 
 @dataclass(frozen=True)
+class ClimbOut:
+    """The all-engine takeoff the crew's data expect, flown in the model for the reported
+        conditions (the crew's mass, rated thrust, the surface's friction, the mean wind), to the
+        energy over the obstacle; and the same with the critical engine failing early in the roll
+    (the thrust and the climb one engine out, as the crew flies it). Speeds and
+        n_x in the track's frame of the mean air mass."""
+
+    # the roll from when the monitor judges to VR: (t s, speed along the track m/s, ground
+    # speed m/s, n_x per metre of track) at the recording rate
+    roll: tuple[tuple[float, float, float, float], ...]
+    # the energy gained per ground metre from VR on: (E m, dE/dX) up to the energy point
+    air_profile: tuple[tuple[float, float], ...]
+    x_35ft_m: float | None  # all engines to 35 ft, from brake release (None: not reached)
+    # the same with the critical engine failed early in the roll: its roll once the engine
+    # has run down, and its energy per ground metre from VR on
+    roll_out: tuple[tuple[float, float, float, float], ...]
+    air_profile_out: tuple[tuple[float, float], ...]
+
+
+@dataclass(frozen=True)
 class DataCard:
     """The card of one takeoff (speeds CAS m/s, distances from brake release, m)."""
 
@@ -41,17 +62,15 @@ class DataCard:
     limiting: str
     braking_decel_mps2: float | None  # mean deceleration of the stop runs
     feasible: bool
-    # the n_x the card expects on the roll, all engines: (TAS m/s, n_x) pairs up to lift-off
-    nx_profile: tuple[tuple[float, float], ...] = ()
+    climb: ClimbOut | None = None  # the all-engine takeoff the card expects
 
     def as_dict(self) -> dict[str, Any]:
-        """JSON form, rounded."""
-        out: dict[str, Any] = {}
-        for k, v in self.__dict__.items():
-            if k == "nx_profile":
-                continue
-            out[k] = round(v, 3) if isinstance(v, float) else v
-        return out
+        """JSON form, rounded (without the climb-out's profiles)."""
+        return {
+            k: round(v, 3) if isinstance(v, float) else v
+            for k, v in self.__dict__.items()
+            if k != "climb"
+        }
 
 
 @dataclass(frozen=True)

@@ -56,7 +56,9 @@ class CalibrationRun:
 
 def residuals(kind: str, coef: dict[str, float], run: CalibrationRun) -> Arr:
     """Weighted residuals of one run (m): decision point and V1 distance errors."""
-    d = corrected_distances(kind, run.c, run.smp, coef)
+    # the generic model is fitted (the card's climb-out needs no coefficient of its own, and
+    # takeoffs without a card fly the fitted drop)
+    d = corrected_distances(kind, run.c, run.smp, coef, climb_out="fitted")
     x = run.smp.x_m
     act = (run.active > 0.5) & (run.smp.v_tas_mps >= V_SCORE_MIN_MPS)
     out = []

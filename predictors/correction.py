@@ -20,10 +20,16 @@ never move its zero), on the whole distance for V1 and VR.
   the climb-out speed, proportional to the thrust level. The shape coefficients (l1, l2,
   beta, delta, delta_t) are learnt by `app calibrate` on other runs; tau0 is never learnt,
   so the correction carries no run's own future.
+  With `climb_out = "card"` (the default, where the takeoff data carry the card's climb-out)
+  the roll is the card's n_x(V) and the air path the card's energy per ground metre, all
+  engines and one out, both moved to this run by its thrust against the card's
+  (`card_deviation`, averaged with `running_mean`); the shape then only maps that deviation
+  to n_x (METHOD.md section 4).
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -54,7 +60,15 @@ class Constants:
         "inf"
     )  # end of the accelerate-stop distance available, from brake release
     braking_decel_mps2: float = 3.4  # mean braking deceleration on this surface (data card)
-    nx_expected: tuple[tuple[float, float], ...] = ()  # the card's n_x(V_tas) on the roll
+    # the card's climb-out (dynamics.takeoff_data.ClimbOut), speeds along the track:
+    nx_expected: tuple[tuple[float, float], ...] = ()  # n_x(V) on the roll
+    nx_expected_f: tuple[tuple[float, float], ...] = ()  # through the monitor's filter, by Vg
+    air_expected: tuple[tuple[float, float], ...] = ()  # (E m, dE/dX) from VR on
+    nx_expected_out_f: tuple[tuple[float, float], ...] = ()  # filtered, an engine out early
+    # the reported mean wind (along, across; runway axes), m/s: the card flew in it, and the
+    # monitor reckons with it until the air data are valid
+    reported_wind_mps: tuple[float, float] | None = None
+    air_expected_out: tuple[tuple[float, float], ...] = ()  # (E m, dE/dX), an engine out
 
 
 @dataclass
@@ -74,6 +88,7 @@ class Samples:
     )
     e_cross_m: Arr | None = None  # kinetic energy across the track (crosswind), as a height
     v_indicated_mps: Arr | None = None  # the airspeed as the crew reads it (gusts in it), TAS
+    thrust_lost: Arr | None = None  # 1.0 while the n_x filter tracks a loss of thrust
 
     @property
     def headwind_mps(self) -> Arr:
@@ -127,15 +142,14 @@ def _nx_model(coef: dict[str, float], tau0: Arr, u: Arr, c: Constants) -> Arr:
     )
 
 
-def _integrate(
-    coef: dict[str, float], tau0: Arr, v0: Arr, v1: float | Arr, w: Arr, c: Constants
-) -> tuple[Arr, Arr]:
-    """(air path, ground distance) to accelerate from v0 to v1 under the n_x model, m."""
+def _integrate(nx_of: Callable[[Arr], Arr], v0: Arr, v1: float | Arr, w: Arr) -> tuple[Arr, Arr]:
+    """(air path, ground distance) to accelerate from v0 to v1 (per sample, m/s) with n_x a
+    function of the speed (per sample: rows), m."""
     v1a = np.broadcast_to(np.asarray(v1, dtype=float), v0.shape)
     lo = np.minimum(v0, v1a)
     span = np.maximum(v1a - v0, 0.0)
     u = lo[:, None] + span[:, None] * (_GL_X[None, :] + 1.0) / 2.0
-    n = _nx_model(coef, tau0[:, None], u, c)
+    n = nx_of(u)
     bad = np.any(n <= NX_EPS, axis=1) & (span > 0)
     n = np.maximum(n, NX_EPS)
     wts = _GL_W[None, :] * span[:, None] / 2.0
@@ -144,6 +158,15 @@ def _integrate(
     s_air = np.where(bad, np.inf, s_air)
     s_gnd = np.where(bad, np.inf, s_gnd)
     return s_air, s_gnd
+
+
+def _card_roll_nx(coef: dict[str, float], c: Constants, dev: Arr, u: Arr) -> Arr:
+    """The n_x the card's roll shows at speeds u (rows: samples), its thrust level scaled by
+    1 + dev (this run's deviation per sample), through the n_x model's thrust term."""
+    prof = np.asarray(c.nx_expected)
+    n_card = np.interp(u, prof[:, 0], prof[:, 1])
+    tau_card = _solve_thrust_level(coef, c, u, n_card)
+    return n_card + dev[:, None] * tau_card * _lapse(coef, u, c.sound_speed_mps)
 
 
 def thrust_level(
@@ -155,13 +178,89 @@ def thrust_level(
     of then. It is valid on the ground below VR; from rotation on the n_x carries the
     rotation and the air, and the last valid tau0 is held.
     """
+    v_lag = lag_speed_mps(smp)
+    tau0 = _solve_thrust_level(coef, c, v_lag, smp.nx_f)
+    return tau0, (smp.on_ground > 0.5) & (smp.v_tas_mps < c.vr_tas_mps)
+
+
+SHIFT_FROM_MPS = 15.0
+"""The thrust against the card's is averaged from this speed on (below it the spool-up and, before the
+mean wind is known, the gusts in the airspeed dominate), m/s."""
+
+
+def lag_speed_mps(smp: Samples) -> Arr:
+    """The speed the filtered n_x describes: one filter lag ago on the wheels (the speed
+    itself in the air), m/s."""
     v = smp.v_tas_mps
-    n = smp.nx_f
-    g = smp.on_ground > 0.5
-    v_lag = np.where(g, np.maximum(v - smp.lag_s * G0_MPS2 * np.maximum(n, 0.0), 0.0), v)
-    lap = _lapse(coef, v_lag, c.sound_speed_mps)
-    tau0 = (n + coef["mu"] + coef["beta"] * (v_lag / c.v2_tas_mps) ** 2) / np.maximum(lap, 1e-3)
-    return tau0, g & (v < c.vr_tas_mps)
+    lagged = np.maximum(v - smp.lag_s * G0_MPS2 * np.maximum(smp.nx_f, 0.0), 0.0)
+    return np.where(smp.on_ground > 0.5, lagged, v)
+
+
+def _solve_thrust_level(coef: dict[str, float], c: Constants, v: Arr, n: Arr) -> Arr:
+    """tau0 = T0/W that puts the n_x model through n at speed v (the model's inverse)."""
+    lap = _lapse(coef, v, c.sound_speed_mps)
+    return (n + coef["mu"] + coef["beta"] * (v / c.v2_tas_mps) ** 2) / np.maximum(lap, 1e-3)
+
+
+def card_deviation(
+    coef: dict[str, float], c: Constants, smp: Samples
+) -> tuple[Arr, NDArray[np.bool_]]:
+    """(This run's thrust relative to the card's, minus 1, per sample; mask of the samples
+    where it is measured). Both thrust levels are solved through the n_x model at the speed
+    the filtered n_x describes: this run's from its filtered n_x, the card's from its roll
+    through the same filter at the same ground speed (in gusts the speed through the air
+    jitters, the ground speed does not; the card flew the reported wind). Measured on the
+    wheels from SHIFT_FROM_MPS of ground speed to the end of the card's roll (where it
+    rotated: in a crosswind the speed along the track at rotation is below VR's true
+    airspeed) and below VR."""
+    prof = np.asarray(c.nx_expected_f)
+    vg = smp.vg_mps
+    v_lag = lag_speed_mps(smp)
+    tau_run = _solve_thrust_level(coef, c, v_lag, smp.nx_f)
+    tau_card = _solve_thrust_level(coef, c, v_lag, np.interp(vg, prof[:, 0], prof[:, 1]))
+    dev = tau_run / np.maximum(tau_card, 1e-3) - 1.0
+    on = (smp.on_ground > 0.5) & (vg >= SHIFT_FROM_MPS) & (vg < float(prof[-1, 0]))
+    return dev, on & (smp.v_tas_mps < c.vr_tas_mps)
+
+
+def engine_out_deviation(coef: dict[str, float], c: Constants) -> float:
+    """The thrust deviation against the card's (minus, a fraction) that the card's climb-out
+    with an engine out shows on its roll once the engine has run down: the median over the
+    speeds both rolls share (-0.5 for a twin if nobody touched the live engine's lever)."""
+    one, all_eng = np.asarray(c.nx_expected_out_f), np.asarray(c.nx_expected_f)
+    vg = one[:, 0]  # both rolls by ground speed; the thrust level solved at it
+    tau_out = _solve_thrust_level(coef, c, vg, one[:, 1])
+    tau_all = _solve_thrust_level(coef, c, vg, np.interp(vg, all_eng[:, 0], all_eng[:, 1]))
+    return min(float(np.median(tau_out / np.maximum(tau_all, 1e-3))) - 1.0, -0.05)
+
+
+def running_mean(
+    x: Arr,
+    valid: NDArray[np.bool_],
+    restart: Arr | None = None,
+    carry: tuple[float, float] = (0.0, 0.0),
+) -> tuple[Arr, tuple[float, float]]:
+    """(The causal mean of x over the valid samples since the last restart, per sample; the
+    sum and count to carry into the next slice). carry: those of earlier samples; a sample
+    with no valid one before it in its stretch takes its own x."""
+    n = len(x)
+    rs = np.zeros(n, dtype=bool) if restart is None else np.asarray(restart) > 0.5
+    xv = np.where(valid, x, 0.0)
+    cs, cn = np.cumsum(xv), np.cumsum(valid.astype(float))
+    last = np.maximum.accumulate(np.where(rs, np.arange(n), -1))
+    before = np.maximum(last - 1, 0)
+    fresh = last >= 0  # a restart earlier in this slice: its sums start there
+    base_s = np.where(fresh, np.where(last > 0, cs[before], 0.0), -carry[0])
+    base_n = np.where(fresh, np.where(last > 0, cn[before], 0.0), -carry[1])
+    ss, nn = cs - base_s, cn - base_n
+    mean = np.where(nn > 0, ss / np.maximum(nn, 1.0), x)
+    out = (float(ss[-1]), float(nn[-1])) if n else carry
+    return mean, out
+
+
+def has_climb_out(c: Constants) -> bool:
+    """True when the takeoff data carry the card's climb-out (its roll and its air path)."""
+    return all((c.air_expected, c.air_expected_out, c.nx_expected_f, c.nx_expected_out_f))
 
 
 def hold_last_valid(x: Arr, valid: NDArray[np.bool_], before: float | None = None) -> Arr:
@@ -173,27 +272,68 @@ def hold_last_valid(x: Arr, valid: NDArray[np.bool_], before: float | None = Non
     return np.where(idx >= 0, x[np.maximum(idx, 0)], x if before is None else before)
 
 
+def _fitted_air_rate(coef: dict[str, float], c: Constants, tau0: Arr, ee: Arr) -> Arr:
+    """The fitted airborne n_x at energies ee past VR's (rows: samples, with their tau0).
+
+    n_x drops after rotation (induced drag, friction gone, the gear) and the thrust lapses
+    from VR to the climb-out speed (proportional to the thrust level). The drop grows with
+    the energy gained since VR, from delta0 towards delta + delta_t tau0 over an energy scale
+    e_scale: early in the air (in ground effect, still accelerating) n_x is closer to the
+    ground value than in the settled climb. The gear comes up (positive rate + a delay) at
+    an energy e_gear past VR, and its drag goes: a smooth step of delta_gear."""
+    n_vr = _nx_model(coef, tau0, np.full_like(tau0, c.vr_tas_mps), c)
+    d_inf = coef["delta"] + coef["delta_t"] * tau0
+    e_s = max(coef["e_scale"], 1e-3)
+    ramp = np.maximum(0.0, 1.0 - np.maximum(ee, 0.0) / e_s)
+    drop = d_inf[:, None] - (d_inf[:, None] - coef["delta0"]) * ramp
+    step = 0.5 * (1.0 + np.tanh((ee - coef["e_gear"]) / 5.0))
+    return n_vr[:, None] - drop + coef["delta_gear"] * step
+
+
+def _card_air_rate(coef: dict[str, float], c: Constants, dev: Arr, e_at: Arr) -> Arr:
+    """The card's climb-outs, all engines and one out, interpolated at the thrust this run
+    delivers against the card's (dev per sample): the energy per ground metre at energies
+    e_at (rows: samples)."""
+    lost = dev / engine_out_deviation(coef, c)  # engines' worth of thrust missing
+    all_eng, one_out = np.asarray(c.air_expected), np.asarray(c.air_expected_out)
+    rate_all = np.interp(e_at, all_eng[:, 0], all_eng[:, 1])
+    rate_out = np.interp(e_at, one_out[:, 0], one_out[:, 1])
+    return rate_all + lost[:, None] * (rate_out - rate_all)
+
+
 def energy_distances(
-    c: Constants, smp: Samples, coef: dict[str, float], tau0_held: Arr | None = None
+    c: Constants,
+    smp: Samples,
+    coef: dict[str, float],
+    tau0_held: Arr | None = None,
+    deviation_held: Arr | None = None,
+    climb_out: str = "card",
 ) -> Distances:
-    """This project's correction: integrate a physics-shaped n_x(V) over the rest of the path."""
+    """This project's correction: integrate a physics-shaped n_x(V) over the roll, then the
+    card's climb-out ("card", when the takeoff data have one) or the fitted drop ("fitted").
+    tau0_held, deviation_held: the thrust level and the thrust against the card's, held
+    over earlier samples."""
     v = smp.v_tas_mps
     w = smp.headwind_mps
     tau0, fresh = thrust_level(coef, c, smp)
     tau0 = hold_last_valid(tau0, fresh) if tau0_held is None else tau0_held
     vr = c.vr_tas_mps
     before_vr = fresh
+    card = climb_out == "card" and has_climb_out(c)
+    if card and deviation_held is None:
+        deviation_held = running_mean(*card_deviation(coef, c, smp), smp.thrust_lost)[0]
+    if card and deviation_held is not None:
+        dev = deviation_held
+
+        def nx_of(u: Arr) -> Arr:  # the card's roll at this run's thrust
+            return _card_roll_nx(coef, c, dev, u)
+    else:
+
+        def nx_of(u: Arr) -> Arr:  # the n_x model at this run's thrust level
+            return _nx_model(coef, tau0[:, None], u, c)
+
     # ground part to VR (zero once past it), then the airborne part at n_air
-    _, gnd_to_vr = _integrate(coef, tau0, v, vr, w, c)
-    # airborne: n_x drops after rotation (induced drag, friction gone, the gear) and the
-    # thrust lapses from VR to the climb-out speed (proportional to the thrust level). The
-    # drop grows with the energy gained since VR, e, from delta0 towards
-    # delta + delta_t tau0 over an energy scale e_scale: early in the air (in ground effect,
-    # still accelerating) n_x is closer to the ground value than in the settled climb.
-    n_vr = _nx_model(coef, tau0, np.full_like(v, vr), c)
-    d_inf = coef["delta"] + coef["delta_t"] * tau0
-    d_0 = coef["delta0"]
-    e_s = max(coef["e_scale"], 1e-3)
+    _, gnd_to_vr = _integrate(nx_of, v, vr, w)
     e_req = required_energy_m(c.h_obs_m, c.v2_tas_mps)
     e_now = energy_height_m(smp.h_m + smp.e_offset_m, v)
     e_vr = energy_height_m(np.zeros_like(v) + smp.e_offset_m, np.full_like(v, vr))
@@ -201,26 +341,22 @@ def energy_distances(
     rem = e_req - e_from
     span = np.maximum(rem, 0.0)
     ee = (e_from - e_vr)[:, None] + span[:, None] * (_GL_X[None, :] + 1.0) / 2.0
-    drop = d_inf[:, None] - (d_inf[:, None] - d_0) * np.maximum(
-        0.0, 1.0 - np.maximum(ee, 0.0) / e_s
-    )
-    # the gear comes up (the procedure: positive rate + a delay) at an energy e_gear past VR,
-    # and its drag goes: a smooth step of delta_gear
-    step = 0.5 * (1.0 + np.tanh((ee - coef["e_gear"]) / 5.0))
-    drop = drop - coef["delta_gear"] * step
-    n_path = n_vr[:, None] - drop
+    wind_air = 1.0 - w / c.v2_tas_mps  # air path per ground metre near V2
+    if card and deviation_held is not None:
+        n_path = _card_air_rate(coef, c, deviation_held, ee + e_vr[:, None]) * wind_air[:, None]
+    else:
+        n_path = _fitted_air_rate(coef, c, tau0, ee)
     if smp.clean is not None:  # gear up in the air: the measured rate is the airborne one
         n_path = np.where(smp.clean[:, None] > 0.5, smp.nx_f[:, None], n_path)
     bad = np.any(n_path <= NX_EPS, axis=1) & (span > 0)
     ahead = np.sum(_GL_W[None, :] * span[:, None] / 2.0 / np.maximum(n_path, NX_EPS), axis=1)
     ahead = np.where(bad, np.inf, ahead)
     n_last = n_path[:, -1]
-    wind_air = 1.0 - w / c.v2_tas_mps
     behind = rem / np.maximum(np.abs(n_last), 0.05)  # energy already past E_req
     air = np.where(rem <= 0.0, behind, ahead) * wind_air
     s = np.where(before_vr, gnd_to_vr, 0.0) + air
-    _, d_v1 = _integrate(coef, tau0, v, c.v1_tas_mps, w, c)
-    _, d_vr = _integrate(coef, tau0, v, c.vr_tas_mps, w, c)
+    _, d_v1 = _integrate(nx_of, v, c.v1_tas_mps, w)
+    _, d_vr = _integrate(nx_of, v, c.vr_tas_mps, w)
     return Distances(s, d_v1, d_vr)
 
 
@@ -243,11 +379,14 @@ def corrected_distances(
     smp: Samples,
     coef: dict[str, float] | None = None,
     tau0_held: Arr | None = None,
+    deviation_held: Arr | None = None,
+    climb_out: str = "card",
 ) -> Distances:
-    """Distances for a correction kind with its coefficients (defaults for missing ones)."""
+    """Distances for a correction kind with its coefficients (defaults for missing ones); the
+    energy correction's held thrust level and thrust deviation, and its airborne part."""
     co = full_coefficients(kind, coef)
     if kind == "energy":
-        return energy_distances(c, smp, co, tau0_held)
+        return energy_distances(c, smp, co, tau0_held, deviation_held, climb_out)
     raw = raw_distances(c, smp)
     if kind == "raw":
         return raw

@@ -3,8 +3,8 @@
 One driver: `Monitor` is fed samples as they come (one, or a slice of several), and the
 batch evaluation of a whole recorded run (`predict_series`: campaigns, calibration, tests)
 is the same driver fed the whole recording at once. The filter, the thrust-level hold, the
-takeoff-possible detector, the deficit detector and the rule of when judging starts
-(`active_time_s`) each exist once.
+takeoff-possible detector and the deficit detector each exist once; judging starts when the
+takeoff roll at takeoff thrust does (`dynamics.pilot.takeoff_roll_start_s`).
 
 Filtering of n_x: a first-order low-pass with time constant tau (default 1 s) against
 spool-up transients, gear bumps and turbulence, restarted from the measured value when
@@ -25,48 +25,28 @@ from typing import Any, ClassVar, Literal
 import numpy as np
 from numpy.typing import NDArray
 
+from dynamics.air_data import TRACK_MIN_MPS, nx_along_mean_air, track_frame
 from dynamics.energy_height import energy_height_m
 from predictors.advisory import DeficitDetector, advisory_codes, past_v1, stop_point_m
 from predictors.correction import (
     Constants,
     Distances,
     Samples,
+    card_deviation,
     corrected_distances,
     full_coefficients,
+    has_climb_out,
     hold_last_valid,
+    running_mean,
     thrust_level,
 )
 from predictors.energy import decision_point_m, distance_to_decision_point_m, runway_reserve_m
+from predictors.nx_filter import NxFilter
 
 Arr = NDArray[np.float64]
 
-BRAKE_RELEASE_SETTLE_S = 0.3
-"""After a brake release at takeoff thrust the wheels take a moment to roll free, s."""
-FAST_TAU_S = 0.25
-"""The n_x filter's fast companion, s (NxFilter)."""
-DROP_G = 0.02
-"""A fall of the fast companion this much below the slow filter, while watched (on the wheels,
-once the speed along the track in the mean air is valid), is a loss of thrust, g."""
-TRACK_S = 3.0
-"""After a loss of thrust the filtered n_x is the fast companion this long, s: a failed
-engine's thrust runs down over 2-3 s, and the energy call waits on the filter otherwise.
-(Samples.lag_s stays the slow filter's: meanwhile the thrust-level solve and the deficit
-detector assume 1 s of lag where there is 0.25 s.)"""
 AIR_DATA_VALID_MPS = 15.0
 """Below this true airspeed the air data's wind (speed and direction) is not used, m/s."""
-
-
-def active_time_s(event_times_s: Mapping[str, float]) -> float | None:
-    """When the monitor starts judging, from the run's event times so far, s (None: not yet).
-
-    Takeoff thrust set with the brakes released: for a rolling start the thrust-set moment;
-    for a standing start (brakes held at takeoff thrust) the brake release plus
-    BRAKE_RELEASE_SETTLE_S.
-    """
-    if "thrust_set" not in event_times_s:
-        return None
-    t_ts, t_br = event_times_s["thrust_set"], event_times_s.get("brake_release", 0.0)
-    return t_ts if t_ts > t_br else t_br + BRAKE_RELEASE_SETTLE_S
 
 
 @dataclass(frozen=True)
@@ -78,49 +58,7 @@ class MonitorConfig:
     filter_tau_s: float = 1.0
     persistence_s: float = 0.5
     air_speed: Literal["true", "mean_air"] = "mean_air"  # "true": the true airspeed, gusts in it
-
-
-class NxFilter:
-    """First-order causal low-pass of the measured n_x (exact for a piecewise-constant input),
-    with a fast companion that catches a sudden loss of thrust on the ground.
-
-    The slow filter (tau_s) smooths gusts and runway bumps; a fast one (FAST_TAU_S) runs beside
-    it, and when the fast one has fallen DROP_G below the slow one while watched, the output is
-    the fast one for TRACK_S, then the slow filter again from there: an engine failure shows
-    at once, while gusts (which move n_x by a few mg; at most 15 mg between the two in
-    moderate turbulence) never trigger it.
-    """
-
-    def __init__(self, tau_s: float) -> None:
-        self.tau_s = tau_s
-        self._y: float | None = None
-        self._fast: float | None = None
-        self._t: float | None = None
-        self._track_until_s = -math.inf
-
-    def restart(self) -> None:
-        """Start again from the next sample's value (both filters; no loss of thrust seen)."""
-        self._y = None
-        self._track_until_s = -math.inf
-
-    def update(self, t_s: float, nx: float, watch: bool = False) -> float:
-        """One sample in (time s, n_x in g), the filtered n_x out; watch: look for a loss of
-        thrust (on the wheels, at a valid speed)."""
-        if self._y is None or self._t is None or self._fast is None:
-            self._y = self._fast = nx
-        else:
-            dt = t_s - self._t
-            tau = self.tau_s
-            a = 1.0 - math.exp(-dt / tau) if tau > 0 else 1.0
-            self._y = self._y + a * (nx - self._y)
-            b = 1.0 - math.exp(-dt / FAST_TAU_S)
-            self._fast = self._fast + b * (nx - self._fast)
-            if watch and self._y - self._fast > DROP_G:
-                self._track_until_s = t_s + TRACK_S
-            if t_s <= self._track_until_s:
-                self._y = self._fast
-        self._t = t_s
-        return self._y
+    climb_out: Literal["card", "fitted"] = "card"  # energy's airborne part (correction.py)
 
 
 class MeanWind:
@@ -203,28 +141,39 @@ class TvvDetector:
 @dataclass(frozen=True)
 class AirMotion:
     """What the monitor needs beyond the along-track motion to reckon in the mean air mass:
-    the lateral ground speed, the climb rate and the air-data wind (runway axes), m/s."""
+    the lateral ground speed, the climb rate and the air-data wind (runway axes), m/s; and
+    the specific force in runway axes, g (to project n_x on the velocity relative to the mean
+    air rather than on the gusty air velocity; None in series of earlier versions)."""
 
     vy_mps: Arr
     climb_mps: Arr
     wind_along_mps: Arr
     wind_across_mps: Arr
+    f_along_g: Arr | None = None
+    f_across_g: Arr | None = None
+    f_up_g: Arr | None = None
 
     COLUMNS: ClassVar[tuple[str, ...]] = (
         "vy_mps",
         "climb_mps",
         "wind_along_mps",
         "wind_across_mps",
+        "f_along_g",
+        "f_across_g",
+        "f_up_g",
     )
     """The recorded columns it is made of, in the order of its fields."""
 
     @staticmethod
-    def of(series: Mapping[str, Arr]) -> AirMotion | None:
+    def of(series: Mapping[str, Arr | None]) -> AirMotion | None:
         """The air motion columns of a recorded series, or None when it has none (a series
         of an earlier version, or a synthetic one: the true airspeed is used as it is)."""
-        if not all(k in series for k in AirMotion.COLUMNS):
+        cols = [series.get(k) for k in AirMotion.COLUMNS]
+        arrs = [None if c is None else np.asarray(c, dtype=float) for c in cols]
+        vy, climb, along, across, fa, fc, fu = arrs
+        if vy is None or climb is None or along is None or across is None:
             return None
-        return AirMotion(*(np.asarray(series[k], dtype=float) for k in AirMotion.COLUMNS))
+        return AirMotion(vy, climb, along, across, fa, fc, fu)
 
 
 @dataclass
@@ -293,6 +242,7 @@ class Monitor:
         self._coef = full_coefficients(cfg.correction, cfg.coefficients)
         self._prev: tuple[float, float] | None = None  # (x, D) of the last judged sample
         self._tau0: float | None = None  # the thrust level held over from the last slice
+        self._deviation = (0.0, 0.0)  # the thrust deviation's sum and count over earlier slices
         self._n = 0  # samples fed so far
         self._past_v1 = False  # the airspeed has reached V1 (in an earlier slice)
         self.i_tvv: int | None = None  # index of the sample where X_TVV was called
@@ -316,10 +266,11 @@ class Monitor:
         nx_measured: float,
         on_ground: bool,
         gear_up: bool = False,
-        air: tuple[float, float, float, float] | None = None,
+        air: tuple[float, ...] | None = None,
     ) -> dict[str, float]:
         """One sample in; the present predictions out (SI; inf where unreachable). air: the
-        lateral speed, the climb rate and the air-data wind along and across, m/s."""
+        lateral speed, the climb rate and the air-data wind along and across, m/s, and
+        optionally the specific force along, across and up, g (AirMotion.COLUMNS)."""
         one = lambda v: np.array([v], dtype=float)  # noqa: E731
         self.update_many(
             one(t_s),
@@ -361,6 +312,7 @@ class Monitor:
         v = np.array(v_tas_mps, dtype=float)
         mean_air = air is not None and self.cfg.air_speed == "mean_air"
         e_cross = np.zeros(n) if mean_air else None
+        lost = np.zeros(n)
         for i in range(n):
             t = float(t_s[i])
             if t_active_s is not None and self.t_thrust_set_s is None and t >= t_active_s - 1e-9:
@@ -372,18 +324,34 @@ class Monitor:
                 w = self.wind.update(
                     t, v[i], float(air.wind_along_mps[i]), float(air.wind_across_mps[i])
                 )
+                if w is None:  # until the air data are valid: the wind the card flew in
+                    w = self.c.reported_wind_mps
                 if w is not None:
                     # the track's frame in the mean air mass: the speed along it (and up),
                     # and the motion across it (the crosswind's) as an energy offset; the
-                    # energy rate per metre along the track is n_x |V| / V_track
-                    climb = float(air.climb_mps[i])
-                    along = float(vg_mps[i]) - w[0]
-                    across = float(air.vy_mps[i]) - w[1]
-                    track2 = along * along + climb * climb
-                    v_track = math.sqrt(track2)
+                    # energy rate per metre along the track is n_x |V| / V_track, n_x along
+                    # the velocity relative to the mean air (not the gusty air velocity)
+                    gs, vy, climb = float(vg_mps[i]), float(air.vy_mps[i]), float(air.climb_mps[i])
+                    v_track, gain, across = track_frame(gs, vy, climb, *w)
                     speed = v_track
-                    if v_track > 1.0:
-                        nx *= math.sqrt(track2 + across * across) / v_track
+                    if v_track > TRACK_MIN_MPS:
+                        if air.f_along_g is not None and air.f_across_g is not None:
+                            assert air.f_up_g is not None
+                            nx = nx_along_mean_air(
+                                nx,
+                                (
+                                    float(air.f_along_g[i]),
+                                    float(air.f_across_g[i]),
+                                    float(air.f_up_g[i]),
+                                ),
+                                (
+                                    gs - float(air.wind_along_mps[i]),
+                                    vy - float(air.wind_across_mps[i]),
+                                    climb,
+                                ),
+                                (gs - w[0], vy - w[1], climb),
+                            )
+                        nx *= gain
                         v[i] = v_track
                         e_cross[i] = energy_height_m(0.0, across)
             # a loss of thrust is looked for on the wheels once the speed along the track in
@@ -391,6 +359,7 @@ class Monitor:
             # ill-conditioned)
             watch = bool(on_ground[i] > 0.5) and speed >= AIR_DATA_VALID_MPS
             nx_f[i] = self.filter.update(t, nx, watch)
+            lost[i] = 1.0 if self.filter.tracking else 0.0
             if self.t_thrust_set_s is not None and t >= self.t_thrust_set_s - 1e-9:
                 act[i] = 1.0
         g = np.asarray(on_ground, dtype=float)
@@ -406,6 +375,7 @@ class Monitor:
             ((np.asarray(gear_up) > 0.5) & (g < 0.5)).astype(float),
             e_cross,
             np.asarray(v_tas_mps, dtype=float),
+            lost,
         )
         return self.judge(smp, act)
 
@@ -415,13 +385,20 @@ class Monitor:
         n = len(smp.t_s)
         self.samples = smp
         raw = corrected_distances("raw", c, smp)
-        held = None
+        held = deviation = None
         if self.cfg.correction == "energy":
             tau0, fresh = thrust_level(self._coef, c, smp)
             held = hold_last_valid(tau0, fresh, before=self._tau0)
+            if has_climb_out(c):
+                dev, measured = card_deviation(self._coef, c, smp)
+                deviation, self._deviation = running_mean(
+                    dev, measured & (act > 0.5), smp.thrust_lost, self._deviation
+                )
             if n:
                 self._tau0 = float(held[-1])
-        corr = corrected_distances(self.cfg.correction, c, smp, self._coef, held)
+        corr = corrected_distances(
+            self.cfg.correction, c, smp, self._coef, held, deviation, self.cfg.climb_out
+        )
         d_raw = distance_to_decision_point_m(raw.s_m, c.l_obs_m)
         d_corr = distance_to_decision_point_m(corr.s_m, c.l_obs_m)
         x = smp.x_m

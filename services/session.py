@@ -18,11 +18,12 @@ from typing import Any
 import numpy as np
 
 from dynamics.accelerometer import Accelerometer
+from dynamics.pilot import takeoff_roll_start_s
 from dynamics.recording import COLUMN, PHASE_NAMES
 from dynamics.scenario import Scenario
 from dynamics.takeoff import TakeoffSim
 from predictors.advisory import ADVISORY_TEXT
-from predictors.monitor import AirMotion, Monitor, active_time_s
+from predictors.monitor import AirMotion, Monitor
 from services.debrief import debrief
 from services.takeoff_run import (
     RunResult,
@@ -151,7 +152,7 @@ class LiveRun:
             if name == "positive_rate":
                 self._callouts.append(CALLOUTS[name])
         if self._t_active is None:
-            self._t_active = active_time_s(event_times_s([e.as_dict() for e in sim.events]))
+            self._t_active = takeoff_roll_start_s(event_times_s([e.as_dict() for e in sim.events]))
         prof = sim.pilot.profile
         oei = bool(sim.pilot.failed)
         i0, i1 = self._fed, sim.n_rows

@@ -18,6 +18,7 @@ import numpy as np
 from dynamics.accelerometer import Accelerometer
 from dynamics.atmosphere import GAMMA_AIR, R_AIR_JKGK, tas_from_cas_mps
 from dynamics.environment import Environment
+from dynamics.pilot import takeoff_roll_start_s
 from dynamics.preflight import prepare_takeoff
 from dynamics.scenario import Scenario
 from dynamics.scenario_input import derive
@@ -26,7 +27,8 @@ from dynamics.takeoff_data import TakeoffData
 from dynamics.units import G0_MPS2
 from predictors.advisory import ADVISORY_TEXT, NO_GO, NO_GO_DEFICIT
 from predictors.correction import Constants
-from predictors.monitor import MonitorConfig, Prediction, active_time_s, predict_series
+from predictors.monitor import MonitorConfig, Prediction, predict_series
+from predictors.nx_filter import expected_nx
 from predictors.truth import Truth, rms, truth_from_run
 from services.defaults import energy_defaults, prediction_defaults
 from services.provenance import code_version
@@ -81,6 +83,7 @@ def monitor_config(sc: Scenario) -> MonitorConfig:
         p.filter_tau_s,
         p.persistence_s,
         p.air_speed,
+        p.climb_out or "card",
     )
 
 
@@ -89,6 +92,10 @@ def monitor_constants(sc: Scenario, data: TakeoffData) -> Constants:
     e = Environment.from_scenario(sc)
     tas = lambda v: tas_from_cas_mps(v, e.p_pa, e.t_k)  # noqa: E731
     card = data.card
+    climb = None if card is None else card.climb
+    tau = monitor_config(sc).filter_tau_s
+    expected = ((), ()) if climb is None else expected_nx(climb.roll, tau)
+    expected_out = ((), ()) if climb is None else expected_nx(climb.roll_out, tau)
     a = sc.airfield
     return Constants(
         v1_tas_mps=tas(data.speeds.v1_mps),
@@ -104,7 +111,12 @@ def monitor_constants(sc: Scenario, data: TakeoffData) -> Constants:
             if card is not None and card.braking_decel_mps2
             else 0.8 * e.braking_mu * G0_MPS2
         ),
-        nx_expected=card.nx_profile if card is not None else (),
+        nx_expected=expected[0],
+        nx_expected_f=expected[1],
+        air_expected=climb.air_profile if climb is not None else (),
+        air_expected_out=climb.air_profile_out if climb is not None else (),
+        nx_expected_out_f=expected_out[1],
+        reported_wind_mps=(-e.headwind_mps, -e.crosswind_mps),
     )
 
 
@@ -154,7 +166,7 @@ def assess(sim: TakeoffSim) -> RunResult:
     c = monitor_constants(sc, sim.data)
     cfg = monitor_config(sc)
     nx_meas = Accelerometer(sc).measure_all(ser["nx"])
-    t_act = active_time_s(event_times_s(s["events"]))
+    t_act = takeoff_roll_start_s(event_times_s(s["events"]))
     pred = predict_series(c, ser, nx_meas, t_act, cfg)
     x = ser["x_m"]
     act = pred.active > 0.5

@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 import pytest
 
+from dynamics.pilot import takeoff_roll_start_s
 from dynamics.scenario import Scenario
 from dynamics.scenario_input import derive, load_scenario
 from dynamics.units import G0_MPS2
@@ -24,7 +25,7 @@ from predictors.energy import (
     kinematic_ground_distance_m,
     runway_reserve_m,
 )
-from predictors.monitor import AirMotion, Monitor, MonitorConfig, active_time_s, predict_series
+from predictors.monitor import AirMotion, Monitor, MonitorConfig, predict_series
 from predictors.truth import energy_point_m
 from services.table1 import table1
 from services.takeoff_run import RunResult, event_times_s, run_scenario
@@ -218,7 +219,7 @@ def test_streaming_equals_batch() -> None:
     """The live predictor fed sample by sample gives the batch numbers (1e-9)."""
     r = _run("table1_090t_comfortable")
     ser = r.series
-    t_act = active_time_s(event_times_s(r.summary["events"]))
+    t_act = takeoff_roll_start_s(event_times_s(r.summary["events"]))
     assert t_act is not None
     sp = Monitor(r.constants, r.config)
     out = []
@@ -235,10 +236,7 @@ def test_streaming_equals_batch() -> None:
                 float(ser["nx_measured"][i]),
                 bool(ser["wow_main"][i] > 0.5),
                 bool(ser["gear_pos"][i] < 0.02),
-                air=tuple(
-                    float(ser[k][i])
-                    for k in ("vy_mps", "climb_mps", "wind_along_mps", "wind_across_mps")
-                ),
+                air=tuple(float(ser[k][i]) for k in AirMotion.COLUMNS),
             )
         )
     d = np.array([o["d_corr_m"] for o in out])
@@ -304,9 +302,10 @@ def test_far_obstacle_possible_from_the_start(mass_kg: float, height_m: float) -
 @pytest.mark.parametrize(("mass_kg", "t_fail_s"), [(105_000.0, 15.0), (103_000.0, 20.0)])
 def test_engine_failure_detected_before_v1(mass_kg: float, t_fail_s: float) -> None:
     """An engine failed well before V1, takeoff continued, energy not there by the obstacle
-    (truth: not possible): L_res goes negative before V1, within 1.6 s (1.33 / 1.53 s
-    measured; 1.40 / 1.67 s while the filter only stayed within 0.02 g of its fast companion,
-    most of it the engine's run-down), and the advisory says NO-GO with a stop still possible."""
+    (truth: not possible): L_res goes negative before V1, within 1.5 s (0.93 / 1.20 s
+    measured; 1.33 / 1.53 s while the tracking filter was the fast companion and the
+    climb-out the fitted drop, 1.40 / 1.67 s before the tracking), and the advisory says
+    NO-GO with a stop still possible."""
     r = _run(
         "x", (("mass.gross_kg", mass_kg), ("failure.engine", 1), ("failure.at_time_s", t_fail_s))
     )
@@ -319,7 +318,7 @@ def test_engine_failure_detected_before_v1(mass_kg: float, t_fail_s: float) -> N
     assert len(neg)
     t_det = float(ser["t_s"][neg[0]])
     assert t_det < t_v1
-    assert t_det - t_f <= 1.6
+    assert t_det - t_f <= 1.5
     assert s["advisory_at_v1"].startswith("NO-GO")
     assert s["stop_margin_at_v1_m"] > 0
 

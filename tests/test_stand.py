@@ -18,9 +18,10 @@ import numpy as np
 import pytest
 
 from dynamics.accelerometer import Accelerometer
+from dynamics.pilot import takeoff_roll_start_s
 from dynamics.scenario import Scenario
 from dynamics.scenario_input import ScenarioError, derive, load_scenario
-from predictors.monitor import AirMotion, Monitor, active_time_s
+from predictors.monitor import AirMotion, Monitor
 from services.library import ScenarioLibrary, scenario_toml
 from services.session import MAX_ACCELERATION, LiveRun, StandSession
 from services.takeoff_run import (
@@ -67,7 +68,7 @@ def test_chunked_streaming_equals_batch_with_mems_noise() -> None:
     nxm = np.array([acc.measure(float(v)) for v in ser["nx"]])
     assert np.array_equal(nxm, ser["nx_measured"])  # the same draws in the same order
     sp = Monitor(monitor_constants(sim.sc, sim.data), monitor_config(sim.sc))
-    t_act = active_time_s(event_times_s(r.summary["events"]))
+    t_act = takeoff_roll_start_s(event_times_s(r.summary["events"]))
     rng = np.random.default_rng(3)
     i, outs = 0, []
     n = len(ser["t_s"])
@@ -85,12 +86,7 @@ def test_chunked_streaming_equals_batch_with_mems_noise() -> None:
                 ser["wow_main"][sl],
                 (ser["gear_pos"][sl] < 0.02).astype(float),
                 t_active_s=t_act,
-                air=AirMotion(
-                    ser["vy_mps"][sl],
-                    ser["climb_mps"][sl],
-                    ser["wind_along_mps"][sl],
-                    ser["wind_across_mps"][sl],
-                ),
+                air=AirMotion(*(ser[k][sl] for k in AirMotion.COLUMNS)),
             )
         )
         i = j

@@ -18,20 +18,13 @@ from app.fit_commands import accuracy_lines
 from dynamics.accelerometer import Accelerometer
 from dynamics.air_data import air_data_wind_mps
 from dynamics.energy_height import energy_height_m, required_energy_m
+from dynamics.pilot import takeoff_roll_start_s
 from dynamics.preflight import new_takeoff, prepare_takeoff
 from dynamics.scenario import Scenario
 from dynamics.scenario_input import derive, load_scenario
 from predictors.correction import Constants
-from predictors.monitor import (
-    TRACK_S,
-    AirMotion,
-    MeanWind,
-    Monitor,
-    MonitorConfig,
-    NxFilter,
-    active_time_s,
-    predict_series,
-)
+from predictors.monitor import AirMotion, MeanWind, Monitor, MonitorConfig, predict_series
+from predictors.nx_filter import TRACK_S, NxFilter
 from services.results import ResultsDB
 from services.stats_campaign import StatsOptions, run_stats_campaign, stats_summary
 from services.takeoff_run import RunResult, event_times_s, run_scenario
@@ -112,9 +105,10 @@ def test_the_floor_reflight_keeps_the_gusts_before_the_cut() -> None:
 
 
 def test_reckoning_in_the_mean_air_mass_cuts_the_spread() -> None:
-    """Light turbulence, 24 seeds: reckoned in the mean air mass the error spreads at most 60 %
-    as much as reckoned with the gusty true airspeed (these seeds: about half; 60 seeds of the
-    held-out cases: a third)."""
+    """Light turbulence, 24 seeds: reckoned in the mean air mass the error spreads at most 75 %
+    as much as reckoned with the gusty true airspeed (these seeds: 15.4 against 23.2 m; the
+    bound was 60 % while the climb-out was the fitted drop, which spread the true-airspeed
+    reckoning more: about half then)."""
     mean_air, true_air = [], []
     for seed in range(1, 25):
         r = _gusty("light_090t_comfortable", seed)
@@ -128,12 +122,12 @@ def test_reckoning_in_the_mean_air_mass_cuts_the_spread() -> None:
         )
         nx = Accelerometer(sc).measure_all(r.series["nx"])
         p = predict_series(
-            r.constants, r.series, nx, active_time_s(event_times_s(s["events"])), cfg
+            r.constants, r.series, nx, takeoff_roll_start_s(event_times_s(s["events"])), cfg
         )
         assert p.x_tvv_m is not None
         true_air.append(p.x_tvv_m - s["x_dp_true_m"])
     assert len(mean_air) >= 20
-    assert np.std(mean_air) < 0.6 * np.std(true_air), (np.std(mean_air), np.std(true_air))
+    assert np.std(mean_air) < 0.75 * np.std(true_air), (np.std(mean_air), np.std(true_air))
 
 
 def test_no_nogo_at_a_standstill_in_gusts() -> None:
@@ -238,7 +232,7 @@ def test_crosswind_energy_is_reckoned_along_the_track() -> None:
 
 def test_nx_filter_follows_a_thrust_loss_at_once_on_the_ground_only() -> None:
     """The slow filter (1 s) is exact for piecewise-constant n_x; once a 0.1 g fall on the
-    ground has put the fast companion (0.25 s) 0.02 g below it, it is the fast companion, exactly,
+    ground has put the fast companion (0.25 s) 0.02 g below it, it is the measured n_x itself
     for TRACK_S; then it filters slowly again. The same fall in the air and a gust-sized
     0.01 g fall on the ground leave it alone."""
     dt, tau, fast = 1.0 / 15.0, 1.0, 0.25
@@ -257,10 +251,10 @@ def test_nx_filter_follows_a_thrust_loss_at_once_on_the_ground_only() -> None:
     quick = lambda d, te=t_end: 0.3 - d * (1 - math.exp(-te / fast))  # noqa: E731
     assert run(0.1, on_ground=False) == pytest.approx(slow(0.1), abs=1e-12)
     assert run(0.01, on_ground=True) == pytest.approx(slow(0.01), abs=1e-12)
-    # on the ground it follows the fast companion exactly, well below its own slow value
+    # on the ground it is the measured n_x, well below its slow value and below the companion
     y = run(0.1, on_ground=True)
-    assert y == pytest.approx(quick(0.1), abs=1e-12)
-    assert y < slow(0.1) - 0.03
+    assert y == pytest.approx(0.2, abs=1e-12)
+    assert y < quick(0.1) and y < slow(0.1) - 0.03
     # TRACK_S after the trigger it runs slowly again, from where the fast one had brought it
     later = np.arange(0, int((TRACK_S + 1.0) / dt)) * dt
     y_end = run(0.1, on_ground=True, times=later)
