@@ -4,7 +4,7 @@ scenario's [random] table, N trials; its summary and the sensitivity of the pred
 Takeoff data: by default the crew's V-speeds are those of the nominal loading (the data card
 of the nominal scenario, computed once); the random mass and CG are what the aircraft really
 weighs, unknown to the crew. `takeoff_data = "actual"` gives each trial its own card
-(about 0.4 s more per trial).
+(about 0.7 s more per trial: the card flies 8 runs, two of them to the energy over the obstacle).
 """
 
 from __future__ import annotations
