@@ -1,5 +1,6 @@
 """The stand's own speed: its takeoff loop against a bare JSBSim loop on the same model, in the
-same process (interleaved, so that the machine's drift does not bias the ratio)."""
+same process (interleaved, so that the machine's drift does not bias the ratio); the live step
+with an inertial unit against the ideal one."""
 
 from __future__ import annotations
 
@@ -7,8 +8,13 @@ import statistics
 import time
 from typing import Any
 
+import numpy as np
+
+from dynamics.inertial import InertialUnit, factory_unit
 from dynamics.preflight import new_takeoff
 from dynamics.scenario import Scenario
+from dynamics.scenario_input import derive
+from services.session import FULL_SPEED_CHUNK, LiveRun
 
 
 def bare_us_per_step(sc: Scenario, steps: int) -> float:
@@ -60,7 +66,49 @@ def run_bench(sc: Scenario, repeats: int = 5) -> dict[str, Any]:
         "ratio_to_bare_jsbsim": round(float(statistics.median(ratios)), 3),
         "ratio_of_best_times": round(stand / best_bare, 3),
         "control_rate_hz": round(1.0 / (sc.sim.dt_s * sc.sim.control_every), 1),
-        "record_rate_hz": round(1.0 / (sc.sim.dt_s * sc.sim.record_every), 1),
+        "record_rate_hz": round(1.0 / sc.sim.record_interval_s, 1),
         "model_rate_hz": round(1.0 / sc.sim.dt_s, 1),
         "repeats": repeats,
+    }
+
+
+def live_us_per_step(sc: Scenario) -> tuple[float, int]:
+    """Wall time of one live run at full speed: the simulation, the inertial unit and the
+    monitor fed slice by slice as the session feeds them, and the assessment at the end,
+    us per model step, and the steps."""
+    run = LiveRun(sc)
+    t0 = time.perf_counter()
+    while run.advance(FULL_SPEED_CHUNK):
+        pass
+    wall = time.perf_counter() - t0
+    if run.error is not None:
+        raise RuntimeError(f"the live run failed: {run.error}")
+    return wall / max(run.sim.steps, 1) * 1e6, run.sim.steps
+
+
+def sensor_bench(sc: Scenario, grade: str = "ms9010", repeats: int = 5) -> dict[str, Any]:
+    """The live step with the inertial unit of this grade against the ideal one, best of N
+    each, interleaved; the factory calibration (once per unit, cached) outside the timing."""
+    unit_sc = derive(sc, {"prediction.sensor": grade})
+    factory_unit(grade, unit_sc.sim.seed)
+    best = {"ideal": float("inf"), grade: float("inf")}
+    ratios = []
+    for _ in range(max(1, repeats)):
+        ideal, _ = live_us_per_step(derive(sc, {"prediction.sensor": "ideal"}))
+        unit, _ = live_us_per_step(unit_sc)
+        best["ideal"] = min(best["ideal"], ideal)
+        best[grade] = min(best[grade], unit)
+        ratios.append(unit / ideal)
+    standing = InertialUnit(unit_sc)
+    t0 = time.perf_counter()
+    standing.power_up(np.array([1.0, 0.0, 0.0, 0.0]), 0.0)
+    power_up_ms = (time.perf_counter() - t0) * 1e3
+    return {
+        "live_us_per_step_ideal": round(best["ideal"], 2),
+        f"live_us_per_step_{grade}": round(best[grade], 2),
+        "sensor_ratio_to_ideal": round(float(statistics.median(ratios)), 3),
+        "sensor_ratio_of_best_times": round(best[grade] / best["ideal"], 3),
+        # once per run, standing before the roll (outside the step): the unit read over the
+        # standing time, its zero correction and levelling
+        "sensor_power_up_ms": round(power_up_ms, 2),
     }

@@ -23,10 +23,12 @@ from app.fit_commands import (
 )
 from app.inputs import EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_OK
 from app.run_commands import cmd_check, cmd_list, cmd_run, cmd_schema
+from app.sensor_commands import CONDITION_CHOICES, cmd_sensor_accuracy
 from dynamics.scenario import CORRECTIONS
 from dynamics.scenario_fields import choices, literal_values
 from services.library import DEFAULT_DB, USER_SCENARIOS_DIR
 from services.limits import CLI_CAMPAIGN
+from services.sensor_accuracy import SETUPS
 from services.series_campaign import SeriesOptions
 from services.stats_campaign import StatsOptions
 
@@ -279,6 +281,20 @@ def make_parser() -> argparse.ArgumentParser:
     ac.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     ac.add_argument("--json", action="store_true")
     ac.set_defaults(func=cmd_accuracy)
+    sa = sub.add_parser(
+        "sensor-accuracy", help="the call through each grade of inertial unit, held out"
+    )
+    sa.add_argument("--seeds", type=int, default=100, help="units per case; default 100")
+    sa.add_argument(
+        "--conditions", metavar="A,B", help=f"only these: {', '.join(CONDITION_CHOICES)}"
+    )
+    sa.add_argument(
+        "--setups", metavar="A,B", help=f"only these units: {', '.join(u.key for u in SETUPS)}"
+    )
+    sa.add_argument("--workers", type=int, default=None, help="processes (default: every core)")
+    sa.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    sa.add_argument("--json", action="store_true")
+    sa.set_defaults(func=cmd_sensor_accuracy)
     tr = sub.add_parser("transients", help="the paper's Fig. 4: airborne transients")
     tr.add_argument("--style", choices=choices("procedure.style"), default="comfortable")
     tr.add_argument("--set", action="append", metavar="KEY=VALUE")

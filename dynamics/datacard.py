@@ -274,7 +274,7 @@ def _card_key(sc: Scenario) -> str:
     d["weather"].update(CALM)
     d["engines"]["thrust_factor"] = 1.0  # the rated thrust: the delivered is not known
     d["airfield"]["friction_factor"] = 1.0  # the surface's friction: the scatter is not known
-    d["sim"]["seed"] = 0  # the accelerometer's: the card's runs do not read it
+    d["sim"]["seed"] = 0  # the inertial unit's: the card's runs do not read it
     return json.dumps(d, sort_keys=True)
 
 

@@ -64,6 +64,10 @@ SERIES_COLUMNS = (
     "f_along_g",
     "f_across_g",
     "f_up_g",
+    "f_x_g",
+    "f_y_g",
+    "f_z_g",
+    "beta_deg",
 )
 """The recorded time series, one value per sample (SI; names carry the units)."""
 COLUMN = {k: i for i, k in enumerate(SERIES_COLUMNS)}
@@ -72,7 +76,8 @@ PHASE_CODES = {p: i for i, p in enumerate(Phase)}
 """The automation's phase as recorded in the `phase` column."""
 PHASE_NAMES: tuple[str, ...] = tuple(p.value for p in Phase)
 """Phase names by their code."""
-_DEG = 180.0 / math.pi
+DEG_PER_RAD = 180.0 / math.pi
+"""Degrees per radian: the recorded angles are the state's radians times this."""
 
 
 @dataclass
@@ -124,10 +129,10 @@ def state_row(
         energy_height_m(st.h_cg_m, st.tas_mps),
         st.nx,
         st.nx_pilot,
-        st.theta_rad * _DEG,
-        st.phi_rad * _DEG,
-        st.psi_err_rad * _DEG,
-        st.alpha_rad * _DEG,
+        st.theta_rad * DEG_PER_RAD,
+        st.phi_rad * DEG_PER_RAD,
+        st.psi_err_rad * DEG_PER_RAD,
+        st.alpha_rad * DEG_PER_RAD,
         st.nz,
         sum(st.thrust_n),
         st.drag_n,
@@ -146,6 +151,8 @@ def state_row(
         wind_along,
         wind_across,
         *specific_force_runway_g(st),
+        *st.f_body_g,
+        st.beta_rad * DEG_PER_RAD,
     )
 
 

@@ -19,12 +19,19 @@ from pydantic import (
     model_validator,
 )
 
+from dynamics.atmosphere import isa_temperature_k
 from dynamics.catalog import aircraft_type, known_aircraft
 from dynamics.expect import Expect
+from dynamics.random_table import Distribution, RandomTable
+from dynamics.sensor_settings import (
+    Interpolation,
+    SensorGrade,
+    power_up_temperature_c,
+    retired_prediction_keys,
+    unit_temperature_problems,
+)
 from dynamics.strict import Strict
 
-Distribution = Literal["normal", "uniform"]
-"""The kind of a random draw: normal, or uniform of the same standard deviation."""
 Correction = Literal["raw", "printed", "fixed", "energy"]
 """The corrections of the raw (constant-n_x) prediction (predictors.correction)."""
 CORRECTIONS: tuple[str, ...] = get_args(Correction)
@@ -348,19 +355,59 @@ class PredictionSettings(Strict):
         "climb-outs, flown in the model for the reported conditions (unset: the same; the "
         "fitted shape where there is no card), or the fitted shape and drop",
     )
-    sensor: Literal["ideal", "mems"] = "ideal"
-    sensor_bias_mg: Annotated[
-        float | None,
-        Field(ge=0.0, le=50.0, description="accelerometer bias sigma (drawn per run), mg"),
-    ] = None
-    sensor_noise_mg: Annotated[
-        float | None,
-        Field(ge=0.0, le=50.0, description="accelerometer white noise sigma per sample, mg"),
-    ] = None
-    sensor_dist: Distribution = Field(
-        default="normal",
-        description="distribution of the accelerometer's bias and noise draws (same sigma)",
+    sensor: SensorGrade = Field(
+        default="ideal",
+        description="the inertial unit the monitor reads (sensors.grades): ideal (the model's "
+        "truth), ms9010 (Colibrys MS9010 + STIM-210), adxl326 (ADXL326 + ADXRS646), hg9900 "
+        "(navigation grade); each run's unit drawn from sim.seed",
     )
+    sensor_temperature_c: Annotated[
+        float | None,
+        Field(
+            ge=-60.0,
+            le=70.0,
+            description="the inertial unit's temperature at power-up, degC (unset: the outside "
+            "air's, held within the unit's -60 to +70 degC)",
+        ),
+    ] = None
+    sensor_temperature_rate_c_per_min: Annotated[
+        float,
+        Field(
+            ge=-20.0,
+            le=20.0,
+            description="how fast the unit's temperature changes from power-up on, degC/min",
+        ),
+    ] = 0.0
+    standing_s: Annotated[
+        float,
+        Field(
+            ge=1.0,
+            le=1800.0,
+            description="power-up and line-up time at rest before the roll: the unit's "
+            "power-up compensation averages over it, s",
+        ),
+    ] = 60.0
+    power_up_compensation: bool = Field(
+        default=True,
+        description="take the zero signals found at rest (known attitude) off the unit's outputs",
+    )
+    drift_compensation: bool = Field(
+        default=True,
+        description="the gyros' in-flight drift compensation (the article's eq. 11-17)",
+    )
+    sensor_interpolation: Interpolation = Field(
+        default="linear",
+        description="how the unit's calibration is interpolated between its nine temperatures",
+    )
+
+    @model_validator(mode="before")
+    @classmethod
+    def _refuse_old_sensor(cls, data: Any) -> Any:
+        if isinstance(data, dict):
+            problems = retired_prediction_keys(data)
+            if problems:
+                raise ValueError("; ".join(problems))
+        return data
 
 
 class Engines(Strict):
@@ -429,49 +476,27 @@ class Sim(Strict):
         ),
     ] = 3000.0
     seed: Annotated[
-        int, Field(ge=0, le=2**31 - 1, description="seed of the run's random draws")
+        int,
+        Field(
+            ge=0,
+            le=2**31 - 1,
+            description="seed of the run's inertial unit (its errors drawn from it)",
+        ),
     ] = 0
     fly_past_obstacle_m: Annotated[
         float, Field(ge=0.0, le=20_000.0, description="keep flying this far past the obstacle, m")
     ] = 0.0
 
+    @property
+    def record_control_steps(self) -> int:
+        """Control steps between recorded samples: record_every model steps, in whole control
+        steps, at least one."""
+        return max(1, self.record_every // self.control_every)
 
-class RandomFactor(Strict):
-    """One random factor of a statistical campaign: its level (one standard deviation) and kind."""
-
-    sigma: Annotated[float, Field(ge=0.0, le=1000.0, description="one standard deviation")]
-    kind: Distribution = "normal"
-
-
-class RandomTable(Strict):
-    """Random factors of a campaign beyond mass and CG (units in the names; None: not drawn)."""
-
-    temperature_c: RandomFactor | None = None
-    wind_mps: RandomFactor | None = None
-    wind_direction_deg: RandomFactor | None = None
-    friction_pct: RandomFactor | None = None
-    nx_bias_mg: RandomFactor | None = Field(
-        default=None, description="accelerometer bias: drawn per trial from this sigma"
-    )
-    nx_noise_mg: RandomFactor | None = Field(
-        default=None, description="accelerometer white noise sigma per sample"
-    )
-    thrust_pct: RandomFactor | None = Field(
-        default=None, description="thrust scatter of the engines, % of the rated thrust"
-    )
-    gust_mps: RandomFactor | None = Field(
-        default=None, description="gust standard deviation; each trial its own gust history"
-    )
-
-    @model_validator(mode="after")
-    def _one_sensor_kind(self) -> RandomTable:
-        b, n = self.nx_bias_mg, self.nx_noise_mg
-        if b is not None and n is not None and b.kind != n.kind:
-            raise ValueError(
-                f"nx_bias_mg.kind ({b.kind}) and nx_noise_mg.kind ({n.kind}) differ: "
-                "the accelerometer has one distribution (allowed: the same kind for both)"
-            )
-        return self
+    @property
+    def record_interval_s(self) -> float:
+        """The time between recorded samples, s (the monitor's and the inertial unit's)."""
+        return self.dt_s * self.control_every * self.record_control_steps
 
 
 class Scenario(Strict):
@@ -514,6 +539,7 @@ class Scenario(Strict):
     @model_validator(mode="after")
     def _type_limits(self) -> Scenario:
         problems = type_problems(self.model_dump()) + coefficient_problems(self.prediction)
+        problems += sensor_problems(self)
         if problems:
             raise ValueError("\n".join(problems))
         return self
@@ -527,6 +553,31 @@ class Scenario(Strict):
         data = self.model_dump(mode="json", exclude={"expect"}, exclude_none=True)
         blob = json.dumps(data, sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+
+def outside_air_c(sc: Scenario) -> float:
+    """The outside air's temperature at the field, degC (the OAT given, else ISA at the
+    field's elevation plus the ISA deviation)."""
+    w = sc.weather
+    if w.oat_c is not None:
+        return w.oat_c
+    return isa_temperature_k(sc.airfield.elevation_m) - 273.15 + w.isa_dev_c
+
+
+def unit_power_up_c(sc: Scenario) -> float:
+    """The inertial unit's temperature at power-up for this scenario, degC."""
+    return power_up_temperature_c(sc.prediction.sensor_temperature_c, outside_air_c(sc))
+
+
+def sensor_problems(sc: Scenario) -> list[str]:
+    """The inertial unit's settings that do not hold together (its temperature over the run)."""
+    p = sc.prediction
+    if p.sensor == "ideal" or p.sensor_temperature_rate_c_per_min == 0.0:
+        return []
+    horizon_s = p.standing_s + sc.sim.max_time_s
+    return unit_temperature_problems(
+        unit_power_up_c(sc), p.sensor_temperature_rate_c_per_min, horizon_s
+    )
 
 
 def type_problems(data: dict[str, Any]) -> list[str]:

@@ -462,7 +462,7 @@ class TakeoffSim:
         """Run up to control_steps control periods; returns True while the run goes on."""
         m = self.model
         every = self.sc.sim.control_every
-        rec_every = self.sc.sim.record_every
+        rec_steps = self.sc.sim.record_control_steps
         t_wall = time.perf_counter()
         p = self.pilot
         run = m.fdm.run
@@ -496,7 +496,7 @@ class TakeoffSim:
                 cmd.gear_down,
                 cmd.pitch_trim,
             )
-            if self._k % max(1, rec_every // every) == 0:
+            if self._k % rec_steps == 0:
                 self._record(
                     st,
                     cmd.throttle[0] if cmd.throttle else 0.0,

@@ -54,14 +54,20 @@ class CalibratedUnit:
     angular rate (rad/s) in body axes, block by block. An ideal unit passes its inputs through."""
 
     def __init__(
-        self, unit: StrapdownUnit, calibration: CalibrationTable | None, method: Method = "linear"
+        self,
+        unit: StrapdownUnit,
+        calibration: CalibrationTable | None,
+        method: Method = "linear",
+        inverse: Array | None = None,
     ) -> None:
+        """inverse: `inverse_columns(calibration, method)` when the caller has it already."""
         self.unit = unit
         self.ideal = unit.errors.grade.ideal
         self.calibration = calibration
-        inverse = (
-            _identity_columns() if calibration is None else inverse_columns(calibration, method)
-        )
+        if inverse is None:
+            inverse = (
+                _identity_columns() if calibration is None else inverse_columns(calibration, method)
+            )
         self.table = TemperatureTable(np.concatenate([unit.columns, inverse], axis=1))
         self.zero_correction = np.zeros(6)
 

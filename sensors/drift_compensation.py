@@ -115,8 +115,7 @@ class DriftCompensator:
         self.filter = FirstOrderLag(beta / (beta + 1.0))
         self.window = max(1, round(s.window_s / dt_s))
         self.pending = np.zeros((0, 3))  # filtered samples of the unfinished window
-        self.acc_sum = np.zeros(3)
-        self.acc_n = np.zeros(3, dtype=np.int64)
+        self.interval: list[Array] = []  # the window means of the unfinished interval
         self.windows = 0
         self.axes = (_Axis(), _Axis(), _Axis())
 
@@ -136,29 +135,31 @@ class DriftCompensator:
         start, corr = 0, self.correction_rps
         if full:
             means = filtered[: full * self.window].reshape(full, self.window, 3).mean(axis=1)
-            for k, mean in enumerate(means):
-                if self._window(mean):
-                    end = (k + 1) * self.window - first  # the correction acts after this sample
+            k, n0 = 0, self.s.interval_windows
+            while k < full:  # the windows up to the next interval's end at a time
+                take = min(full - k, n0 - self.windows)
+                self.interval.append(means[k : k + take])
+                self.windows += take
+                k += take
+                if self.windows == n0:
+                    self._interval_end()
+                    end = k * self.window - first  # the correction acts after this sample
                     out[start:end] -= corr
                     start, corr = end, self.correction_rps
         out[start:] -= corr
         self.pending = filtered[full * self.window :]
         return out
 
-    def _window(self, mean: Array) -> bool:
-        """Take in one window's mean (eq. 12–13); at an interval's end update the corrections
-        and say so."""
-        ok = np.abs(mean) <= self.s.zero_threshold_rps
-        self.acc_sum += np.where(ok, mean, 0.0)
-        self.acc_n += ok
-        self.windows += 1
-        if self.windows < self.s.interval_windows:
-            return False
+    def _interval_end(self) -> None:
+        """Eq. 12-14 over the interval's window means (each window a zero signal when within
+        the threshold, eq. 13), then each axis's correction (eq. 15-17). The means are summed
+        at once at the end, so that any slicing of the input gives the same sums."""
+        means = np.concatenate(self.interval)
+        ok = np.abs(means) <= self.s.zero_threshold_rps
+        n = ok.sum(axis=0)
+        total = np.where(ok, means, 0.0).sum(axis=0)
         n0 = self.s.interval_windows
         for i, axis in enumerate(self.axes):
-            n = int(self.acc_n[i])
-            axis.interval_end(n == n0, float(self.acc_sum[i]) / max(n, 1), self.s)  # eq. 14
-        self.acc_sum[:] = 0.0
-        self.acc_n[:] = 0
+            axis.interval_end(int(n[i]) == n0, float(total[i]) / max(int(n[i]), 1), self.s)
+        self.interval = []
         self.windows = 0
-        return True

@@ -92,3 +92,13 @@ def to_matrix(q: Array) -> Array:
 def rotation_angle(q: Array) -> Array:
     """The rotation angles of unit quaternions (…×4), rad, in [0, π]."""
     return 2.0 * np.arctan2(np.linalg.norm(q[..., 1:], axis=-1), np.abs(q[..., 0]))
+
+
+def to_rotation_vector(q: Array) -> Array:
+    """The rotation vectors (…×3, rad) of unit quaternions (…×4), angle in [0, π]: the inverse of
+    `from_rotation_vector`."""
+    q = np.where(q[..., :1] < 0.0, -q, q)  # the same rotation, the shorter way round
+    s = np.linalg.norm(q[..., 1:], axis=-1, keepdims=True)
+    angle = 2.0 * np.arctan2(s, q[..., :1])
+    half_sinc = 0.5 * np.sinc(angle / (2.0 * np.pi))  # sin(angle/2)/angle, 1/2 at 0
+    return np.asarray(q[..., 1:] / half_sinc)

@@ -31,7 +31,7 @@ def specific_force_runway(f_body_mps2: Array, q: Array) -> Array:
     """The specific force (N × 3, along, across, up) in runway axes from the measured one in
     body axes (N × 3) and the attitude (N × 4 or 4), same units as given."""
     r = quat.to_matrix(np.asarray(q, dtype=np.float64))
-    f = np.einsum("...ij,...j->...i", r, np.asarray(f_body_mps2, dtype=np.float64))
+    f = np.matmul(r, np.asarray(f_body_mps2, dtype=np.float64)[..., None])[..., 0]
     return np.asarray(f * DOWN_TO_UP)
 
 

@@ -55,7 +55,7 @@ class StrapdownUnit:
         cols[:, :6] += self.turn_on_zero
         cols[:, 6:] *= np.repeat(self.turn_on_scale, 6)
         self.columns = cols
-        self.table = TemperatureTable(cols)
+        self._table: TemperatureTable | None = None  # made when `raw` first reads it
 
         poles = (low_pass_pole(nf.bandwidth_hz[0], dt_s), low_pass_pole(nf.bandwidth_hz[1], dt_s))
         self.lag_accel = FirstOrderLag(poles[0])
@@ -81,6 +81,14 @@ class StrapdownUnit:
         self.inv_lsb = 1.0 / self.lsb_safe
         self.full_scale = nf.full_scale
         self.full_scale_lsb = nf.full_scale * self.inv_lsb
+
+    @property
+    def table(self) -> TemperatureTable:
+        """The output model's coefficients on the temperature grid (made on first use: a
+        calibrated unit reads its own table of these and the inverse)."""
+        if self._table is None:
+            self._table = TemperatureTable(self.columns)
+        return self._table
 
     def raw(self, f_body_mps2: Array, w_body_rps: Array, t_degc: Array) -> Array:
         """The raw outputs (N × 6: accelerometers, then gyros) from the true specific force

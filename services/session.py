@@ -17,7 +17,13 @@ from typing import Any
 
 import numpy as np
 
-from dynamics.accelerometer import Accelerometer
+from dynamics.inertial import (
+    UNIT_INPUTS,
+    InertialUnit,
+    Measured,
+    as_measured,
+    attitude_of_state,
+)
 from dynamics.pilot import takeoff_roll_start_s
 from dynamics.recording import COLUMN, PHASE_NAMES
 from dynamics.scenario import Scenario
@@ -97,7 +103,10 @@ class LiveRun:
         self.constants = monitor_constants(self.sc, self.sim.data)
         self.config = monitor_config(self.sc)
         self.predictor = Monitor(self.constants, self.config)
-        self.sensor = Accelerometer(self.sc)
+        self.sensor = InertialUnit(self.sc)
+        st0 = self.sim.model.state()  # what the first sample will record: standing, lined up
+        self.sensor.power_up(attitude_of_state(st0), st0.t_s - self.sim.t0_s)
+        self._measured: list[Measured] = []  # the unit's measurements, slice by slice
         self._fed = 0
         self._t_active: float | None = None
         self._events_seen = 0
@@ -127,7 +136,7 @@ class LiveRun:
             going = self.sim.advance(control_steps)
             self._feed()
             if not going:
-                self.result = assess(self.sim)
+                self.result = assess(self.sim, Measured.concat(self._measured))
                 if self.manual:
                     self.debrief = debrief(self.result.summary, self.result.series)
                 if self.frames:
@@ -160,18 +169,20 @@ class LiveRun:
             return
         rows = np.asarray([sim.row(i) for i in range(i0, i1)], dtype=float)
         c = lambda k: rows[:, COLUMN[k]]  # noqa: E731
-        nxm = np.array([self.sensor.measure(float(v)) for v in c("nx")])
+        m = self.sensor.measure({k: c(k) for k in UNIT_INPUTS})
+        self._measured.append(m)
+        air_cols = as_measured({**{k: c(k) for k in AirMotion.COLUMNS}, **m.columns()})
         out = p.update_many(
             c("t_s"),
             c("x_m"),
             c("h_cg_m"),
             c("tas_mps"),
             c("gs_mps"),
-            nxm,
+            m.nx,
             c("wow_main"),
             (c("gear_pos") < 0.02).astype(float),
             t_active_s=self._t_active,
-            air=AirMotion.of({k: c(k) for k in AirMotion.COLUMNS}),
+            air=AirMotion.of(air_cols),
         )
         ev = p.events()
         callouts = tuple(self._callouts)

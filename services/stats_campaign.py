@@ -111,16 +111,7 @@ def draw_factors(nominal: Scenario, rng: np.random.Generator) -> dict[str, Any]:
         out["airfield.friction_factor"] = round(
             clamp("airfield.friction_factor", a.friction_factor * (1.0 + d / 100.0)), 6
         )
-    # the sensor draws its bias per run and its noise per sample from the trial's seed
-    sensor_kinds = set()
-    if r.nx_bias_mg is not None:
-        out["prediction.sensor_bias_mg"] = r.nx_bias_mg.sigma
-        sensor_kinds.add(r.nx_bias_mg.kind)
-    if r.nx_noise_mg is not None:
-        out["prediction.sensor_noise_mg"] = r.nx_noise_mg.sigma
-        sensor_kinds.add(r.nx_noise_mg.kind)
-    if sensor_kinds:  # one distribution for the sensor (the table refuses two different kinds)
-        out["prediction.sensor_dist"] = sensor_kinds.pop()
+    # the inertial unit (prediction.sensor) draws its errors from the trial's own seed
     # drawn after the factors above, so adding them leaves earlier campaigns' draws unchanged
     if r.thrust_pct is not None:
         d = _draw(rng, r.thrust_pct.sigma, r.thrust_pct.kind)

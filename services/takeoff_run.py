@@ -15,9 +15,9 @@ from typing import Any
 
 import numpy as np
 
-from dynamics.accelerometer import Accelerometer
 from dynamics.atmosphere import GAMMA_AIR, R_AIR_JKGK, tas_from_cas_mps
 from dynamics.environment import Environment
+from dynamics.inertial import InertialUnit, Measured, as_measured
 from dynamics.pilot import takeoff_roll_start_s
 from dynamics.preflight import prepare_takeoff
 from dynamics.scenario import Scenario
@@ -148,7 +148,7 @@ def _r(v: float | None, n: int = 3) -> float | None:
     return None if v is None or not math.isfinite(v) else round(float(v), n) + 0.0
 
 
-def _call_error_m(x_tvv_m: float | None, truth: Truth, runway_length_m: float) -> float | None:
+def call_error_m(x_tvv_m: float | None, truth: Truth, runway_length_m: float) -> float | None:
     """The call's error X_TVV - X_dp_true, m; None when it is not scored (no call, or a true
     decision point past the runway end or before judging started)."""
     x_dp = truth.x_dp_true_m
@@ -157,29 +157,38 @@ def _call_error_m(x_tvv_m: float | None, truth: Truth, runway_length_m: float) -
     return x_tvv_m - x_dp
 
 
-def rejudged_call_error_m(r: RunResult, cfg: MonitorConfig) -> float | None:
-    """The takeoff-possible call's error of a finished run judged again by a monitor with
-    other settings (the same measured n_x, the same truth), m; None where not scored or where
-    that monitor makes no call."""
-    s = r.summary
-    if s["tvv_error_m"] is None:
+def rejudge(r: RunResult, cfg: MonitorConfig, measured: Measured | None = None) -> Prediction:
+    """A finished run judged again by a monitor with other settings, or through other
+    measurements of the same flight (another inertial unit's; None: the run's own)."""
+    t_act = takeoff_roll_start_s(event_times_s(r.summary["events"]))
+    ser = r.series if measured is None else {**r.series, **measured.columns()}
+    return predict_series(r.constants, as_measured(ser), ser["nx_measured"], t_act, cfg)
+
+
+def rejudged_call_error_m(
+    r: RunResult, cfg: MonitorConfig, measured: Measured | None = None
+) -> float | None:
+    """The takeoff-possible call's error of a finished run judged again (`rejudge`: the same
+    truth), m; None where not scored or where that monitor makes no call."""
+    if r.summary["tvv_error_m"] is None:
         return None
-    t_act = takeoff_roll_start_s(event_times_s(s["events"]))
-    pred = predict_series(r.constants, r.series, r.series["nx_measured"], t_act, cfg)
-    return _call_error_m(pred.x_tvv_m, r.truth, r.constants.runway_length_m)
+    pred = rejudge(r, cfg, measured)
+    return call_error_m(pred.x_tvv_m, r.truth, r.constants.runway_length_m)
 
 
-def assess(sim: TakeoffSim) -> RunResult:
-    """Run the monitor over a finished simulation and score it against the truth."""
+def assess(sim: TakeoffSim, measured: Measured | None = None) -> RunResult:
+    """Run the monitor over a finished simulation and score it against the truth; the inertial
+    unit's measurements of the whole run are made here unless given (the live session's)."""
     sc = sim.sc
     res = sim.result()
     s = res.summary
     ser = res.series
     c = monitor_constants(sc, sim.data)
     cfg = monitor_config(sc)
-    nx_meas = Accelerometer(sc).measure_all(ser["nx"])
+    meas = (measured if measured is not None else InertialUnit(sc).measure(ser)).columns()
+    nx_meas = meas["nx_measured"]
     t_act = takeoff_roll_start_s(event_times_s(s["events"]))
-    pred = predict_series(c, ser, nx_meas, t_act, cfg)
+    pred = predict_series(c, as_measured({**ser, **meas}), nx_meas, t_act, cfg)
     x = ser["x_m"]
     act = pred.active > 0.5
     # where judging starts: a true decision point before it is "possible from the start"
@@ -206,11 +215,11 @@ def assess(sim: TakeoffSim) -> RunResult:
     truth_possible = truth.x_dp_true_m is not None and truth.x_dp_true_m <= c.runway_length_m
     t_fail = next((e["t_s"] for e in s["events"] if e["name"] == "engine_failure"), None)
     failed_after_call = t_fail is not None and pred.t_tvv_s is not None and t_fail > pred.t_tvv_s
-    tvv_err = None if failed_after_call else _call_error_m(pred.x_tvv_m, truth, c.runway_length_m)
+    tvv_err = None if failed_after_call else call_error_m(pred.x_tvv_m, truth, c.runway_length_m)
     scored = tvv_err is not None
     # beside it, the truth with the true airspeed (gusts in it): the figure of earlier versions
     tas = truth_from_run(s, c.l_obs_m, x_act, c.runway_length_m, "x_energy_tas_m")
-    tvv_err_tas = None if failed_after_call else _call_error_m(pred.x_tvv_m, tas, c.runway_length_m)
+    tvv_err_tas = None if failed_after_call else call_error_m(pred.x_tvv_m, tas, c.runway_length_m)
     x_v1 = s.get("x_v1_m")
     s.update(
         {
@@ -241,14 +250,14 @@ def assess(sim: TakeoffSim) -> RunResult:
             "d_v1_error_rms_m": _r(rms(err_v1)),
             "d_vr_error_rms_m": _r(rms(err_vr)),
             "x_dp_error_rms_m": _r(rms(err_dp[act & (x <= (truth.x_dp_true_m or np.inf))])),
-            **_advisory_summary(pred, ser),
+            **advisory_summary(pred, ser),
         }
     )
     clear = s["outcome"] == "cleared" and (s["obstacle_clearance_m"] or 0.0) >= CLEARANCE_MARGIN_M
     s["false_nogo"] = bool(s["first_nogo_x_m"] is not None and clear)
     cols = dict(ser)
     cols.update(pred.columns())
-    cols["nx_measured"] = nx_meas
+    cols.update(meas)
     cols["err_x_dp_m"] = err_dp
     cols["err_d_v1_m"] = err_v1
     cols["err_d_vr_m"] = err_vr
@@ -256,7 +265,7 @@ def assess(sim: TakeoffSim) -> RunResult:
     return RunResult(s, cols, pred, truth, c, cfg)
 
 
-def _advisory_summary(pred: Prediction, ser: dict[str, np.ndarray]) -> dict[str, Any]:
+def advisory_summary(pred: Prediction, ser: dict[str, np.ndarray]) -> dict[str, Any]:
     """The advisory at V1 (the decision), and where it first said NO-GO before V1."""
     adv = pred.advisory
     committed = pred.past_v1 > 0.5

@@ -13,13 +13,16 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 from browser_steps import ROOT, UI_WAIT_MS, choose, open_page, set_number, shot, tab
 from playwright.sync_api import expect
 
 from dynamics.scenario import Scenario
-from dynamics.scenario_input import load_scenario
+from dynamics.scenario_input import derive, load_scenario
 from services.library import ScenarioLibrary
+from services.takeoff_run import run_scenario
+from ui.indicator_view import NX_WAITING
 from ui.stand import StandServer
 
 
@@ -73,6 +76,30 @@ def test_change_mass_start_and_xtvv_matches_the_cli(browser: Any, stand: StandSe
     expect(page.locator("#ro-cas")).to_contain_text("kt")
     expect(page.locator("#ro-tvv")).to_contain_text(f"{cli['x_tvv_m'] / 0.3048:.0f} ft")
     shot(page, "4_pilot_units")
+
+
+def test_the_unit_s_n_x_is_shown_against_the_truth_after_a_run(
+    browser: Any, stand: StandServer
+) -> None:
+    """Choose the MS9010 unit in the panel and run: after the run the n_x chart shows the
+    unit's measurement against the truth, its error's mean and spread those of the same
+    scenario run headless."""
+    page = open_page(browser, stand)
+    tab(page, "Scenario")
+    page.get_by_text("Inertial unit", exact=True).click()
+    choose(page, "Unit grade", "ms9010")
+    tab(page, "Run")
+    expect(page.get_by_text(NX_WAITING)).to_be_visible(timeout=UI_WAIT_MS)
+    choose(page, "Time acceleration", "32")
+    page.get_by_role("button", name="Start takeoff").click()
+    expect(page.locator("#ro-after")).to_be_visible(timeout=90_000)
+    title = page.get_by_text("ms9010 unit against the truth")
+    expect(title).to_be_visible(timeout=UI_WAIT_MS)
+    title.scroll_into_view_if_needed()
+    shot(page, "5_nx_measured_against_true")
+    r = run_scenario(derive(Scenario(), {"prediction.sensor": "ms9010"}))
+    err_mg = (r.series["nx_measured"] - r.series["nx"]) * 1e3
+    assert f"error {np.mean(err_mg):+.2f} mg mean, {np.std(err_mg):.2f} mg sd" in title.inner_text()
 
 
 def test_second_browser_sees_the_run_and_cannot_change_it(browser: Any, stand: StandServer) -> None:

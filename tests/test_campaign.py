@@ -299,7 +299,6 @@ def test_random_table_draws_and_their_levels() -> None:
                 "temperature_c": {"sigma": 3.0},
                 "wind_mps": {"sigma": 1.0, "kind": "uniform"},
                 "friction_pct": {"sigma": 10.0},
-                "nx_bias_mg": {"sigma": 2.0},
             },
         }
     )
@@ -311,7 +310,6 @@ def test_random_table_draws_and_their_levels() -> None:
     assert np.max(np.abs(w - 4.0)) <= math.sqrt(3.0) + 1e-9
     f = np.array([x["airfield.friction_factor"] for x in d])
     assert np.std(f) == pytest.approx(0.10, rel=0.05)
-    assert all(x["prediction.sensor_bias_mg"] == 2.0 for x in d)
     # mass and CG draws are the same with or without the extra factors
     plain = derive(nom, {"random": {}})
     assert draw_trial(plain, opt, 5, 3)["mass.gross_kg"] == d[3]["mass.gross_kg"]
@@ -396,10 +394,9 @@ def test_gusts_are_seeded_have_their_sigma_and_change_the_run() -> None:
     assert s1["x_vr_m"] != s3["x_vr_m"]
 
 
-def test_random_thrust_gusts_and_sensor_kind() -> None:
+def test_random_thrust_and_gusts() -> None:
     """thrust_pct and gust_mps drawn after the earlier factors (their draws unchanged); the
-    accelerometer's kind reaches the sensor; two different sensor kinds are refused."""
-    from dynamics.accelerometer import Accelerometer
+    earlier accelerometer factors are refused, naming what replaces them."""
     from dynamics.scenario_input import ScenarioError, scenario_from_dict
 
     base = {"mass": {"gross_kg": 105000.0}, "random": {"temperature_c": {"sigma": 3.0}}}
@@ -409,7 +406,6 @@ def test_random_thrust_gusts_and_sensor_kind() -> None:
             "temperature_c": {"sigma": 3.0},
             "thrust_pct": {"sigma": 2.0},
             "gust_mps": {"sigma": 1.0, "kind": "uniform"},
-            "nx_noise_mg": {"sigma": 4.0, "kind": "uniform"},
         },
     }
     opt = StatsOptions(trials=10)
@@ -422,23 +418,10 @@ def test_random_thrust_gusts_and_sensor_kind() -> None:
     )
     assert all(x["weather.gust_mps"] == 1.0 and x["weather.gust_dist"] == "uniform" for x in d1)
     assert len({x["weather.turbulence_seed"] for x in d1}) == len(d1)
-    assert all(x["prediction.sensor_dist"] == "uniform" for x in d1)
-    sc = derive(Scenario(), {k: v for k, v in d1[0].items() if k.startswith("prediction")})
-    noise = (
-        Accelerometer(sc).measure_all(np.zeros(20000))
-        - Accelerometer(sc).measure_all(np.zeros(20000))[0]
-    )
-    assert np.max(np.abs(noise)) <= 2 * math.sqrt(3.0) * 4e-3 + 1e-12  # bounded: uniform
-    assert np.std(noise) == pytest.approx(4e-3, rel=0.05)
-    with pytest.raises(ScenarioError, match="one distribution"):
-        scenario_from_dict(
-            {
-                "random": {
-                    "nx_bias_mg": {"sigma": 1.0},
-                    "nx_noise_mg": {"sigma": 1.0, "kind": "uniform"},
-                }
-            }
-        )
+    assert not any(k.startswith("prediction.") for x in d1 for k in x)
+    for key in ("nx_bias_mg", "nx_noise_mg"):
+        with pytest.raises(ScenarioError, match=rf"random.{key}: .*prediction.sensor"):
+            scenario_from_dict({"random": {key: {"sigma": 1.0}}})
 
 
 def test_kept_time_series_sit_beside_the_database(tmp_path: Path) -> None:
@@ -545,3 +528,26 @@ def test_a_changed_scenario_does_not_resume_and_says_so(tmp_path: Path) -> None:
     other = run_stats_campaign(edited, opt, db, seed=4, stop_after=0, on_note=notes.append)
     assert other.id != first.id
     assert len(notes) == 1 and first.id in notes[0] and "no longer matches" in notes[0]
+
+
+def test_sensor_grade_is_a_campaign_factor_paired_by_seed(tmp_path: Path) -> None:
+    """Two statistical campaigns of the same seed, one with the ideal unit and one with an
+    MS9010: the same trials flown (mass, CG, the flight), each trial's unit drawn from its
+    own seed (their errors differ trial to trial), the campaigns stored apart."""
+    db = ResultsDB(tmp_path / "r.sqlite")
+    nom = derive(Scenario(), {"sim.fly_past_obstacle_m": 0.0})
+    opt = StatsOptions(trials=3)
+    ideal = run_stats_campaign(nom, opt, db, seed=8, workers=1)
+    mems = run_stats_campaign(
+        derive(nom, {"prediction.sensor": "ms9010"}), opt, db, seed=8, workers=1
+    )
+    assert ideal.id != mems.id
+    a, b = db.trials(ideal.id), db.trials(mems.id)
+    assert [t["inputs"] for t in a] == [t["inputs"] for t in b]
+    assert [t["outputs"]["x_vr_m"] for t in a] == [t["outputs"]["x_vr_m"] for t in b]
+    shift = [
+        t["outputs"]["x_tvv_m"] - u["outputs"]["x_tvv_m"]
+        for t, u in zip(a, b, strict=True)
+        if t["outputs"]["x_tvv_m"] is not None and u["outputs"]["x_tvv_m"] is not None
+    ]
+    assert len(shift) == 3 and len({round(s, 3) for s in shift}) == 3, shift

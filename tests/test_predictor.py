@@ -341,14 +341,14 @@ def test_wrong_takeoff_data_turns_no_go() -> None:
     assert right.summary["first_nogo_x_m"] is None
 
 
-def test_mems_accelerometer_is_seeded() -> None:
-    """A MEMS accelerometer: same seed, same error; another seed, another error."""
-    a = _run("table1_090t_comfortable", (("prediction.sensor", "mems"), ("sim.seed", 1)))
+def test_mems_unit_is_seeded() -> None:
+    """A MEMS inertial unit: same seed, same error; another seed, another unit and error."""
+    a = _run("table1_090t_comfortable", (("prediction.sensor", "ms9010"), ("sim.seed", 1)))
     b = _run(
         "table1_090t_comfortable",
-        (("prediction.sensor", "mems"), ("sim.seed", 1), ("name", "again")),
+        (("prediction.sensor", "ms9010"), ("sim.seed", 1), ("name", "again")),
     )
-    c = _run("table1_090t_comfortable", (("prediction.sensor", "mems"), ("sim.seed", 2)))
+    c = _run("table1_090t_comfortable", (("prediction.sensor", "ms9010"), ("sim.seed", 2)))
     assert a.summary["tvv_error_m"] == b.summary["tvv_error_m"]
     assert a.summary["tvv_error_m"] != c.summary["tvv_error_m"]
     assert abs(a.summary["tvv_error_m"]) < 60.0

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from dynamics.accelerometer import Accelerometer
+from dynamics.inertial import UNIT_INPUTS, InertialUnit, Measured, as_measured
 from dynamics.pilot import takeoff_roll_start_s
 from dynamics.scenario import Scenario
 from dynamics.scenario_input import ScenarioError, derive, load_scenario
@@ -62,17 +62,30 @@ def test_live_run_equals_the_headless_run() -> None:
     [SCEN / "table1_105t_comfortable.toml", SCEN / "heldout" / "moderate_090t_comfortable.toml"],
     ids=["calm", "moderate_gusts"],
 )
-def test_chunked_streaming_equals_batch_with_mems_noise(path: Path) -> None:
-    """update_many over uneven slices, with a noisy accelerometer, equals the batch monitor;
+def test_chunked_streaming_equals_batch_with_a_mems_unit(path: Path) -> None:
+    """The inertial unit and update_many over uneven slices equal the batch unit and monitor;
     in gusts the gust level and the climb-out's loss with it too."""
-    sc = derive(load_scenario(path), {"prediction.sensor": "mems"})
+    sc = derive(load_scenario(path), {"prediction.sensor": "ms9010"})
     sim = prepare(sc)
     sim.run()
     r = assess(sim)
     ser = r.series
-    acc = Accelerometer(sim.sc)
-    nxm = np.array([acc.measure(float(v)) for v in ser["nx"]])
-    assert np.array_equal(nxm, ser["nx_measured"])  # the same draws in the same order
+    unit = InertialUnit(sim.sc)
+    rng = np.random.default_rng(5)
+    parts, i, n = [], 0, len(ser["t_s"])
+    while i < n:
+        j = min(n, i + int(rng.integers(1, 200)))
+        parts.append(unit.measure({k: ser[k][i:j] for k in UNIT_INPUTS}))
+        i = j
+    m = Measured.concat(parts).columns()
+    # the same numbers in any slicing: n_x to the bit; the runway-axes force through the
+    # attitude, whose products chain in another order in other slices, to rounding
+    assert np.array_equal(m["nx_measured"], ser["nx_measured"])
+    for k, v in m.items():
+        assert np.max(np.abs(v - ser[k])) < 1e-12, k
+    assert not np.array_equal(ser["nx_measured"], ser["nx"])  # the unit has errors
+    nxm = ser["nx_measured"]
+    air_ser = as_measured(ser)
     sp = Monitor(monitor_constants(sim.sc, sim.data), monitor_config(sim.sc))
     t_act = takeoff_roll_start_s(event_times_s(r.summary["events"]))
     rng = np.random.default_rng(3)
@@ -92,7 +105,7 @@ def test_chunked_streaming_equals_batch_with_mems_noise(path: Path) -> None:
                 ser["wow_main"][sl],
                 (ser["gear_pos"][sl] < 0.02).astype(float),
                 t_active_s=t_act,
-                air=AirMotion(*(ser[k][sl] for k in AirMotion.COLUMNS)),
+                air=AirMotion(*(air_ser[k][sl] for k in AirMotion.COLUMNS)),
             )
         )
         assert sp.samples is not None and sp.samples.gust_sigma_mps is not None

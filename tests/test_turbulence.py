@@ -15,7 +15,6 @@ import numpy as np
 import pytest
 
 from app.fit_commands import accuracy_lines
-from dynamics.accelerometer import Accelerometer
 from dynamics.air_data import air_data_wind_mps
 from dynamics.energy_height import energy_height_m, required_energy_m
 from dynamics.pilot import takeoff_roll_start_s
@@ -117,10 +116,7 @@ def test_reckoning_in_the_mean_air_mass_cuts_the_spread() -> None:
             continue
         mean_air.append(s["tvv_error_m"])
         cfg = replace(r.config, air_speed="true")
-        sc = derive(
-            load_scenario(HELD / "light_090t_comfortable.toml"), {"weather.turbulence_seed": seed}
-        )
-        nx = Accelerometer(sc).measure_all(r.series["nx"])
+        nx = r.series["nx_measured"]
         p = predict_series(
             r.constants, r.series, nx, takeoff_roll_start_s(event_times_s(s["events"])), cfg
         )
@@ -290,9 +286,9 @@ def test_the_data_card_is_computed_for_the_mean_wind_without_gusts() -> None:
 def test_an_unset_optional_field_leaves_the_scenario_hash() -> None:
     """Stored campaigns are found by a hash of the scenario; fields left unset (None, as
     weather.gust_until_m) are not in it, so adding such a field keeps every hash. The value
-    is this file's hash since that rule; a change here must be deliberate (README says when
-    campaign ids changed)."""
+    is this file's hash since the inertial unit's settings; a change here must be deliberate
+    (README says when campaign ids changed)."""
     sc = load_scenario(ROOT / "scenarios" / "table1_105t_comfortable.toml")
     assert sc.weather.gust_until_m is None
-    assert sc.content_hash() == "02c2d03e1aa8cba4"
+    assert sc.content_hash() == "778a379b418764ef"
     assert derive(sc, {"weather.gust_until_m": 500.0}).content_hash() != sc.content_hash()

@@ -14,7 +14,7 @@ from typing import Any, Literal
 
 from dynamics.atmosphere import isa_temperature_k
 from dynamics.catalog import aircraft_type
-from dynamics.scenario import Scenario
+from dynamics.scenario import Scenario, unit_power_up_c
 from dynamics.scenario_fields import choices, field_range
 from dynamics.scenario_input import ScenarioError, get_dotted, scenario_from_dict, set_dotted
 from services.energy_tuning import present_gains
@@ -207,6 +207,11 @@ def _coef_field(name: str) -> FieldSpec:
     )
 
 
+def _unit_temperature_read(d: dict[str, Any], e: Scenario | None) -> float:
+    v = get_dotted(d, "prediction.sensor_temperature_c")
+    return float(v) if v is not None else round(unit_power_up_c(e or Scenario()), 1)
+
+
 def _energy_field(name: str, label: str, hint: str) -> FieldSpec:
     key = f"energy_control.{name}"
 
@@ -348,10 +353,34 @@ def panel_fields(aircraft: list[str], coefficient_names: list[str]) -> list[Fiel
         *[_coef_field(n) for n in coefficient_names],
         FieldSpec(
             "prediction.sensor",
-            "Accelerometer",
+            "Unit grade",
             "dropdown",
-            group="Prediction",
+            group="Inertial unit",
             options=choices("prediction.sensor"),
+            hint="ideal: the model's truth; ms9010, adxl326: MEMS; hg9900: navigation grade",
+        ),
+        FieldSpec(
+            "prediction.sensor_temperature_c",
+            "Unit temperature at power-up, °C",
+            group="Inertial unit",
+            read=_unit_temperature_read,
+            step=1.0,
+            hint="unset: the outside air's",
+        ),
+        FieldSpec(
+            "prediction.sensor_temperature_rate_c_per_min",
+            "Unit temperature change, °C/min",
+            group="Inertial unit",
+            step=1.0,
+        ),
+        FieldSpec(
+            "prediction.standing_s", "Standing before the roll, s", group="Inertial unit", step=10.0
+        ),
+        FieldSpec(
+            "prediction.power_up_compensation",
+            "Power-up compensation",
+            "checkbox",
+            group="Inertial unit",
         ),
         FieldSpec("sim.seed", "Seed", group="Prediction", step=1.0),
     ]

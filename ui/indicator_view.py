@@ -61,6 +61,10 @@ def geometry_of(run: LiveRun | None, sc: Scenario | None) -> Geometry:
     )
 
 
+NX_WAITING = "n_x, g: measured against the truth after the run"
+"""The n_x chart's title before a run has finished."""
+
+
 def _decimate(n: int, most: int) -> np.ndarray:
     if n <= most:
         return np.arange(n)
@@ -68,18 +72,41 @@ def _decimate(n: int, most: int) -> np.ndarray:
     return np.unique(idx)
 
 
-def _chart(g: Any, title: str, label: str, color: str) -> Any:
-    """A uPlot chart of a quantity and its command against time (x: seconds, not a date)."""
+def _chart(g: Any, title: str, label: str, color: str, second: str = "commanded") -> Any:
+    """A uPlot chart of a quantity and its command (or its truth) against time (x: seconds,
+    not a date)."""
     return g.add_uplot(
         (np.zeros(1), np.zeros(1), np.zeros(1)),
         (
             uplot.Series(label="t, s"),
             uplot.Series(label=label, stroke=color, width=2),
-            uplot.Series(label="commanded", stroke=color, dash=(6.0, 4.0), width=1),
+            uplot.Series(label=second, stroke=color, dash=(6.0, 4.0), width=1),
         ),
         title=title,
         scales={"x": uplot.Scale(time=False)},
         aspect=2.2,
+    )
+
+
+def _nx_chart(g: Any) -> Any:
+    """The chart of the measured n_x against the true one (g, left axis) and their difference
+    (mg, right axis) against time."""
+    return g.add_uplot(
+        (np.zeros(1), np.zeros(1), np.zeros(1), np.zeros(1)),
+        (
+            uplot.Series(label="t, s"),
+            uplot.Series(label="measured, g", stroke="#6a1b9a", width=2),
+            uplot.Series(label="true, g", stroke="#212121", dash=(6.0, 4.0), width=1),
+            uplot.Series(label="error, mg", stroke="#e65100", width=1, scale="mg"),
+        ),
+        title=NX_WAITING,
+        scales={"x": uplot.Scale(time=False)},
+        axes=(
+            uplot.Axis(),
+            uplot.Axis(label="n_x, g"),
+            uplot.Axis(scale="mg", side=1, label="error, mg", grid={"show": False}),
+        ),
+        aspect=2.0,
     )
 
 
@@ -114,6 +141,8 @@ class IndicatorView:
         self.scene = IndicatorScene(client.scene)
         self.h_chart: Any = None  # the charts: made by add_charts, in the panel's layout
         self.v_chart: Any = None
+        self.nx_chart: Any = None
+        self._nx_drawn: tuple[int, bool] = (-1, False)  # the run and whether it was finished
         self._tick = 0
         self._gen = -1
         self._system_drawn: System | None = None
@@ -127,6 +156,7 @@ class IndicatorView:
         g = self.client.gui
         self.h_chart = _chart(g, "Height", "height", "#1b5e20")
         self.v_chart = _chart(g, "Airspeed", "CAS", "#0d47a1")
+        self.nx_chart = _nx_chart(g)
 
     def draw(
         self, snap: Snapshot, draft: Scenario | None, system: System, full_speed: bool
@@ -169,6 +199,9 @@ class IndicatorView:
                     np.array([[frames[i].x_m, z_of(max(frames[i].h_m, 0.0)) + 2.0] for i in idx])
                 )
                 self._charts(snap.run, frames, idx, system)
+            if (snap.generation, final) != self._nx_drawn:
+                self._nx_drawn = (snap.generation, final)
+                self._nx_chart(snap.run if final else None)
             if self.follow and not final:
                 self._camera_to(f.x_m + 300.0, z_of(max(f.h_m, 0.0)) * 0.6 + 40.0)
             elif self.follow and not self._overview_shown:
@@ -205,3 +238,21 @@ class IndicatorView:
         self.v_chart.data = (t, v, vc)
         self.h_chart.title = f"Height, {length_unit(s)} (actual, commanded)"
         self.v_chart.title = f"Airspeed CAS, {speed_unit(s)} (actual, commanded)"
+
+    def _nx_chart(self, run: LiveRun | None) -> None:
+        """After a run, its n_x as the inertial unit measured it against the truth (g), with
+        the error's mean and spread in the title; before, the chart waits."""
+        res = None if run is None else run.result
+        if run is None or res is None:
+            self.nx_chart.data = (np.zeros(1), np.zeros(1), np.zeros(1), np.zeros(1))
+            self.nx_chart.title = NX_WAITING
+            return
+        ser = res.series
+        idx = _decimate(len(ser["t_s"]), CHART_POINTS)
+        meas, true = ser["nx_measured"], ser["nx"]
+        err_mg = (meas - true) * 1e3
+        self.nx_chart.data = (ser["t_s"][idx], meas[idx], true[idx], err_mg[idx])
+        self.nx_chart.title = (
+            f"n_x, g: {run.sc.prediction.sensor} unit against the truth "
+            f"(error {float(np.mean(err_mg)):+.2f} mg mean, {float(np.std(err_mg)):.2f} mg sd)"
+        )
