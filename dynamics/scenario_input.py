@@ -24,6 +24,11 @@ class ScenarioError(Exception):
         super().__init__("\n".join(problems))
         self.problems = problems
 
+    def __reduce__(self) -> tuple[type[ScenarioError], tuple[list[str]]]:
+        """Pickled with its list of problems (a campaign or accuracy worker's error reaches the
+        parent as it was raised, not as one string taken letter by letter)."""
+        return (ScenarioError, (self.problems,))
+
 
 def _fmt_loc(loc: tuple[Any, ...]) -> str:
     return ".".join(str(p) for p in loc) if loc else "(scenario)"

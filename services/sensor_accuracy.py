@@ -25,7 +25,7 @@ import numpy as np
 
 from dynamics.inertial import Measured, measure_series
 from dynamics.scenario import Scenario
-from dynamics.scenario_input import derive, load_scenario
+from dynamics.scenario_input import ScenarioError, derive, load_scenario
 from predictors.advisory import NO_GO, NO_GO_DEFICIT
 from services.accuracy import conditions
 from services.takeoff_run import (
@@ -65,7 +65,7 @@ SETUPS: tuple[UnitSetup, ...] = (
     ),
     UnitSetup(
         "ms9010_warming",
-        "MS9010 + STIM-210, warming 10 degC/min",
+        "MS9010 + STIM-210, 10 degC/min (hot: cooling)",
         (("prediction.sensor", "ms9010"), ("prediction.sensor_temperature_rate_c_per_min", 10.0)),
     ),
     UnitSetup("adxl326", "ADXL326 + ADXRS646, calibrated", (("prediction.sensor", "adxl326"),)),
@@ -80,9 +80,20 @@ def flown(path: Path) -> tuple[Scenario, RunResult]:
     return sim.sc, assess(sim)
 
 
+RATE_KEY = "prediction.sensor_temperature_rate_c_per_min"
+
+
 def unit_scenario(sc: Scenario, setup: UnitSetup, seed: int) -> Scenario:
-    """The flown scenario with a set-up's unit drawn from seed."""
-    return derive(sc, {**dict(setup.changes), "sim.seed": seed})
+    """The flown scenario with a set-up's unit drawn from seed. A set-up whose unit warms is
+    flown cooling at the same rate where warming would take it out of its calibrated range
+    (a hot airfield's outside air is the unit's start)."""
+    changes = {**dict(setup.changes), "sim.seed": seed}
+    try:
+        return derive(sc, changes)
+    except ScenarioError:
+        if changes.get(RATE_KEY, 0.0) <= 0.0:
+            raise
+        return derive(sc, {**changes, RATE_KEY: -changes[RATE_KEY]})
 
 
 def _no_go_after_s(

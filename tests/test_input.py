@@ -348,3 +348,14 @@ def test_correction_coefficients_are_typed_fields(tmp_path: Path) -> None:
         "given 1.5 (allowed: l1, l2, beta, delta, delta_t, delta0, e_scale, delta_gear, e_gear, mu, "
         "gust_loss)"
     ]
+
+
+def test_a_scenario_error_crosses_a_process_boundary_whole() -> None:
+    """A ScenarioError raised in a worker reaches the parent with its list of problems (it was
+    rebuilt from its one joined string, and then printed a letter per line)."""
+    import pickle
+
+    from dynamics.scenario_input import ScenarioError
+
+    e = pickle.loads(pickle.dumps(ScenarioError(["a.b: bad", "c.d: worse"])))
+    assert isinstance(e, ScenarioError) and e.problems == ["a.b: bad", "c.d: worse"]

@@ -382,7 +382,13 @@ def panel_fields(aircraft: list[str], coefficient_names: list[str]) -> list[Fiel
             "checkbox",
             group="Inertial unit",
         ),
-        FieldSpec("sim.seed", "Seed", group="Prediction", step=1.0),
+        FieldSpec(
+            "sim.seed",
+            "Seed",
+            group="Inertial unit",
+            step=1.0,
+            hint="draws the unit's errors (nothing else: the gusts have their own seed)",
+        ),
     ]
     return f
 
