@@ -37,7 +37,7 @@ from numpy.typing import NDArray
 import sensors.quaternion as quat
 from dynamics.model import State
 from dynamics.recording import DEG_PER_RAD
-from dynamics.scenario import Scenario, unit_power_up_c
+from dynamics.scenario import Scenario
 from dynamics.units import FT_M, G0_MPS2
 from sensors import (
     AttitudeIntegrator,
@@ -171,7 +171,7 @@ class InertialUnit:
         self.ideal = self.grade.ideal
         self.dt_s = sc.sim.record_interval_s
         self.standing_s = p.standing_s
-        self.t0_c = unit_power_up_c(sc)
+        self.t0_c = sc.unit_power_up_c
         self.rate_c_per_s = p.sensor_temperature_rate_c_per_min / 60.0
         self.seed = sc.sim.seed
         self.power_up_compensation = p.power_up_compensation

@@ -19,16 +19,15 @@ from pydantic import (
     model_validator,
 )
 
-from dynamics.atmosphere import isa_temperature_k
 from dynamics.catalog import aircraft_type, known_aircraft
 from dynamics.expect import Expect
 from dynamics.random_table import Distribution, RandomTable
 from dynamics.sensor_settings import (
     Interpolation,
     SensorGrade,
-    power_up_temperature_c,
     retired_prediction_keys,
-    unit_temperature_problems,
+    sensor_problems,
+    unit_power_up_c,
 )
 from dynamics.strict import Strict
 
@@ -371,21 +370,10 @@ class PredictionSettings(Strict):
         ),
     ] = None
     sensor_temperature_rate_c_per_min: Annotated[
-        float,
-        Field(
-            ge=-20.0,
-            le=20.0,
-            description="how fast the unit's temperature changes from power-up on, degC/min",
-        ),
+        float, Field(ge=-20.0, le=20.0, description="the unit's temperature change, degC/min")
     ] = 0.0
     standing_s: Annotated[
-        float,
-        Field(
-            ge=1.0,
-            le=1800.0,
-            description="power-up and line-up time at rest before the roll: the unit's "
-            "power-up compensation averages over it, s",
-        ),
+        float, Field(ge=1.0, le=1800.0, description="at rest before the roll, powered up, s")
     ] = 60.0
     power_up_compensation: bool = Field(
         default=True,
@@ -403,10 +391,8 @@ class PredictionSettings(Strict):
     @model_validator(mode="before")
     @classmethod
     def _refuse_old_sensor(cls, data: Any) -> Any:
-        if isinstance(data, dict):
-            problems = retired_prediction_keys(data)
-            if problems:
-                raise ValueError("; ".join(problems))
+        if isinstance(data, dict) and (problems := retired_prediction_keys(data)):
+            raise ValueError("; ".join(problems))
         return data
 
 
@@ -539,10 +525,24 @@ class Scenario(Strict):
     @model_validator(mode="after")
     def _type_limits(self) -> Scenario:
         problems = type_problems(self.model_dump()) + coefficient_problems(self.prediction)
-        problems += sensor_problems(self)
+        p = self.prediction
+        problems += sensor_problems(
+            p.sensor,
+            self.unit_power_up_c,
+            p.sensor_temperature_rate_c_per_min,
+            p.standing_s,
+            self.sim.max_time_s,
+        )
         if problems:
             raise ValueError("\n".join(problems))
         return self
+
+    @property
+    def unit_power_up_c(self) -> float:
+        """The inertial unit's temperature at power-up, degC (sensor_settings.unit_power_up_c)."""
+        w = self.weather
+        t = (self.prediction.sensor_temperature_c, self.airfield.elevation_m, w.oat_c, w.isa_dev_c)
+        return unit_power_up_c(*t)
 
     def content_hash(self) -> str:
         """SHA-256 of the canonical JSON of the scenario, its [expect] left out (16 hex digits).
@@ -553,31 +553,6 @@ class Scenario(Strict):
         data = self.model_dump(mode="json", exclude={"expect"}, exclude_none=True)
         blob = json.dumps(data, sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(blob.encode()).hexdigest()[:16]
-
-
-def outside_air_c(sc: Scenario) -> float:
-    """The outside air's temperature at the field, degC (the OAT given, else ISA at the
-    field's elevation plus the ISA deviation)."""
-    w = sc.weather
-    if w.oat_c is not None:
-        return w.oat_c
-    return isa_temperature_k(sc.airfield.elevation_m) - 273.15 + w.isa_dev_c
-
-
-def unit_power_up_c(sc: Scenario) -> float:
-    """The inertial unit's temperature at power-up for this scenario, degC."""
-    return power_up_temperature_c(sc.prediction.sensor_temperature_c, outside_air_c(sc))
-
-
-def sensor_problems(sc: Scenario) -> list[str]:
-    """The inertial unit's settings that do not hold together (its temperature over the run)."""
-    p = sc.prediction
-    if p.sensor == "ideal" or p.sensor_temperature_rate_c_per_min == 0.0:
-        return []
-    horizon_s = p.standing_s + sc.sim.max_time_s
-    return unit_temperature_problems(
-        unit_power_up_c(sc), p.sensor_temperature_rate_c_per_min, horizon_s
-    )
 
 
 def type_problems(data: dict[str, Any]) -> list[str]:

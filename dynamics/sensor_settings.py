@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from typing import Any, Literal, get_args
 
+from dynamics.atmosphere import isa_temperature_k
 from sensors.temperature_grid import T_MAX_DEGC, T_MIN_DEGC
 
 SensorGrade = Literal["ideal", "ms9010", "adxl326", "hg9900"]
@@ -51,12 +52,26 @@ def retired_random_keys(data: dict[str, Any]) -> list[str]:
     return [f"random.{k}: {v}" for k, v in REPLACED_RANDOM_KEYS.items() if k in data]
 
 
-def power_up_temperature_c(given_c: float | None, outside_air_c: float) -> float:
-    """The unit's temperature at power-up: the one given, else the outside air's held within
-    the unit's range, degC."""
+def unit_power_up_c(
+    given_c: float | None, elevation_m: float, oat_c: float | None, isa_dev_c: float
+) -> float:
+    """The unit's temperature at power-up: the one given, else the outside air's (the OAT
+    given, else ISA at the field's elevation plus the deviation) held within the unit's
+    range, degC."""
     if given_c is not None:
         return given_c
-    return min(T_MAX_DEGC, max(T_MIN_DEGC, outside_air_c))
+    outside = oat_c if oat_c is not None else isa_temperature_k(elevation_m) - 273.15 + isa_dev_c
+    return min(T_MAX_DEGC, max(T_MIN_DEGC, outside))
+
+
+def sensor_problems(
+    sensor: str, t0_c: float, rate_c_per_min: float, standing_s: float, max_time_s: float
+) -> list[str]:
+    """The inertial unit's settings that do not hold together: its temperature over the
+    standing time and the longest run (none for the ideal unit or a steady temperature)."""
+    if sensor == "ideal" or rate_c_per_min == 0.0:
+        return []
+    return unit_temperature_problems(t0_c, rate_c_per_min, standing_s + max_time_s)
 
 
 def unit_temperature_problems(t0_c: float, rate_c_per_min: float, horizon_s: float) -> list[str]:

@@ -20,7 +20,6 @@ from dynamics.inertial import (
     measure_series,
     nx_along_air,
 )
-from dynamics.scenario import unit_power_up_c
 from dynamics.scenario_input import ScenarioError, derive, load_scenario, scenario_from_dict
 from sensors import AttitudeIntegrator
 from services.session import LiveRun
@@ -115,7 +114,7 @@ def test_the_unit_s_temperature_is_the_outside_air_s_unless_given() -> None:
     """Unset, the unit powers up at the outside air's temperature (2500 m at ISA+15: 13.75
     degC); given, at its own; the temperature changes at the given rate from power-up on."""
     sc = load_scenario(ROOT / "scenarios" / "heldout" / "hot2500_090t_comfortable.toml")
-    assert unit_power_up_c(sc) == pytest.approx(15.0 - 6.5 * 2.5 + 15.0, abs=0.05)
+    assert sc.unit_power_up_c == pytest.approx(15.0 - 6.5 * 2.5 + 15.0, abs=0.05)
     warm = derive(
         sc,
         {

@@ -14,7 +14,7 @@ from typing import Any, Literal
 
 from dynamics.atmosphere import isa_temperature_k
 from dynamics.catalog import aircraft_type
-from dynamics.scenario import Scenario, unit_power_up_c
+from dynamics.scenario import Scenario
 from dynamics.scenario_fields import choices, field_range
 from dynamics.scenario_input import ScenarioError, get_dotted, scenario_from_dict, set_dotted
 from services.energy_tuning import present_gains
@@ -209,7 +209,7 @@ def _coef_field(name: str) -> FieldSpec:
 
 def _unit_temperature_read(d: dict[str, Any], e: Scenario | None) -> float:
     v = get_dotted(d, "prediction.sensor_temperature_c")
-    return float(v) if v is not None else round(unit_power_up_c(e or Scenario()), 1)
+    return float(v) if v is not None else round((e or Scenario()).unit_power_up_c, 1)
 
 
 def _energy_field(name: str, label: str, hint: str) -> FieldSpec:
