@@ -187,11 +187,6 @@ class InertialUnit:
         """The unit's temperature at run times t_s (power-up at -standing_s), degC."""
         return self.t0_c + self.rate_c_per_s * (np.asarray(t_s, dtype=np.float64) + self.standing_s)
 
-    @property
-    def powered_up(self) -> bool:
-        """True once the unit has stood its power-up (the grade ideal: never needed)."""
-        return self.unit is not None
-
     def power_up(self, q0: Arr, t0_s: float) -> None:
         """Stand still at attitude q0 (body to runway, 4) for standing_s before run time t0_s
         (s), the first sample's: the zero correction and the levelled attitude. Done by the

@@ -80,7 +80,9 @@ def conditions(light_seeds: int, moderate_seeds: int) -> list[Condition]:
     ]
 
 
-def _first_t(series: dict[str, np.ndarray], codes: tuple[int, ...], t_from: float) -> float | None:
+def first_advisory_t_s(
+    series: dict[str, np.ndarray], codes: tuple[int, ...], t_from: float
+) -> float | None:
     """When the advisory first said one of these codes at or after t_from, s."""
     adv, t = series["advisory"], series["t_s"]
     idx = np.flatnonzero(np.isin(adv, codes) & (t >= t_from - 1e-9))
@@ -116,7 +118,7 @@ def fly(job: tuple[str, int | None, bool]) -> dict[str, Any]:
         ser = r.series
         late = np.flatnonzero((ser["t_s"] >= t_fail - 1e-9) & (ser["l_res_corr_m"] < 0.0))
         te = float(ser["t_s"][late[0]]) if len(late) else None  # the energy call: L_res < 0
-        td = _first_t(ser, (NO_GO_DEFICIT,), t_fail)
+        td = first_advisory_t_s(ser, (NO_GO_DEFICIT,), t_fail)
         out["energy_call_after_failure_s"] = None if te is None else te - t_fail
         out["deficit_call_after_failure_s"] = None if td is None else td - t_fail
     if floor and s["x_dp_true_m"] is not None and s["tvv_error_m"] is not None:

@@ -27,7 +27,7 @@ from dynamics.inertial import Measured, measure_series
 from dynamics.scenario import Scenario
 from dynamics.scenario_input import ScenarioError, derive, load_scenario
 from predictors.advisory import NO_GO, NO_GO_DEFICIT
-from services.accuracy import conditions
+from services.accuracy import conditions, first_advisory_t_s
 from services.takeoff_run import (
     CLEARANCE_MARGIN_M,
     RunResult,
@@ -96,15 +96,6 @@ def unit_scenario(sc: Scenario, setup: UnitSetup, seed: int) -> Scenario:
         return derive(sc, {**changes, RATE_KEY: -changes[RATE_KEY]})
 
 
-def _no_go_after_s(
-    pred_cols: dict[str, np.ndarray], t_s: np.ndarray, t_fail: float
-) -> float | None:
-    """How soon after the failure the advisory first says NO-GO (either cue), s."""
-    adv = pred_cols["advisory"]
-    idx = np.flatnonzero(np.isin(adv, (NO_GO, NO_GO_DEFICIT)) & (t_s >= t_fail - 1e-9))
-    return float(t_s[idx[0]]) - t_fail if len(idx) else None
-
-
 def bias_sensitivity(r: RunResult) -> dict[str, float | None]:
     """The X_TVV shift of a constant BIAS_G on the measured n_x (m per mg), and the method's own
     first-order prediction of it and the paper's L_obs / n_x, m per mg; None without a call."""
@@ -171,7 +162,9 @@ def case_trials(job: tuple[str, str, int, tuple[str, ...]]) -> dict[str, Any]:
                 errs.append(err)
                 missed += int(scored and err is None)  # the ideal unit's call, not this one's
             else:
-                nogo.append(_no_go_after_s(pred.columns(), r.series["t_s"], t_fail))
+                ser = {"t_s": r.series["t_s"], "advisory": pred.advisory}
+                t_nogo = first_advisory_t_s(ser, (NO_GO, NO_GO_DEFICIT), t_fail)
+                nogo.append(None if t_nogo is None else t_nogo - t_fail)
         out["units"][setup.key] = {
             "errors_m": errs,
             "nogo_after_failure_s": nogo,
