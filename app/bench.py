@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from app.bench_browser import browser_figures
-from app.bench_stand import run_bench, sensor_bench
+from app.bench_stand import navigation_bench, run_bench, sensor_bench
 from app.inputs import EXIT_OK, bad_input, build_scenario
 from dynamics.scenario import Scenario
 from dynamics.scenario_input import ScenarioError
@@ -62,6 +62,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
         return bad_input([f"--browser-seconds: {args.browser_seconds} (allowed: above 0)"])
     out = run_bench(sc, repeats=args.repeats)
     out.update(sensor_bench(sc, repeats=args.repeats))
+    out.update(navigation_bench(sc, repeats=args.repeats))
     if args.campaign_trials:
         out.update(campaign_bench(sc, trials_per_core=args.campaign_trials))
     out.update(

@@ -1,6 +1,7 @@
 """The stand's own speed: its takeoff loop against a bare JSBSim loop on the same model, in the
 same process (interleaved, so that the machine's drift does not bias the ratio); the live step
-with an inertial unit against the ideal one."""
+with an inertial unit against the ideal one; the live step in measured mode (the estimator on)
+against ideal mode."""
 
 from __future__ import annotations
 
@@ -111,4 +112,33 @@ def sensor_bench(sc: Scenario, grade: str = "ms9010", repeats: int = 5) -> dict[
         # once per run, standing before the roll (outside the step): the unit read over the
         # standing time, its zero correction and levelling
         "sensor_power_up_ms": round(power_up_ms, 2),
+    }
+
+
+def navigation_bench(sc: Scenario, repeats: int = 5) -> dict[str, Any]:
+    """The live step with the monitor in measured mode (the MS9010 unit, the air data, the
+    satellite receiver and the estimator inside the timed loop) against ideal mode with the
+    same unit and against everything ideal, best of N each, interleaved."""
+    ideal = derive(sc, {"prediction.sensor": "ideal"})
+    unit = derive(sc, {"prediction.sensor": "ms9010"})
+    measured = derive(unit, {"prediction.navigation.mode": "measured"})
+    factory_unit("ms9010", unit.sim.seed)
+    best = {"ideal": float("inf"), "unit": float("inf"), "measured": float("inf")}
+    to_ideal, to_unit = [], []
+    for _ in range(max(1, repeats)):
+        i, _n = live_us_per_step(ideal)
+        u, _n = live_us_per_step(unit)
+        m, _n = live_us_per_step(measured)
+        best = {
+            "ideal": min(best["ideal"], i),
+            "unit": min(best["unit"], u),
+            "measured": min(best["measured"], m),
+        }
+        to_ideal.append(m / i)
+        to_unit.append(m / u)
+    return {
+        "live_us_per_step_measured": round(best["measured"], 2),
+        "navigation_ratio_to_ideal": round(float(statistics.median(to_ideal)), 3),
+        # the estimator's own share: measured mode against ideal mode with the same unit
+        "navigation_ratio_to_unit": round(float(statistics.median(to_unit)), 3),
     }

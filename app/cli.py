@@ -22,12 +22,14 @@ from app.fit_commands import (
     cmd_tune_energy,
 )
 from app.inputs import EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_OK
+from app.navigation_commands import cmd_navigation_accuracy
 from app.run_commands import cmd_check, cmd_list, cmd_run, cmd_schema
 from app.sensor_commands import CONDITION_CHOICES, cmd_sensor_accuracy
 from dynamics.scenario import CORRECTIONS
 from dynamics.scenario_fields import choices, literal_values
 from services.library import DEFAULT_DB, USER_SCENARIOS_DIR
 from services.limits import CLI_CAMPAIGN
+from services.navigation_accuracy import PARTS
 from services.sensor_accuracy import SETUPS
 from services.series_campaign import SeriesOptions
 from services.stats_campaign import StatsOptions
@@ -295,6 +297,22 @@ def make_parser() -> argparse.ArgumentParser:
     sa.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     sa.add_argument("--json", action="store_true")
     sa.set_defaults(func=cmd_sensor_accuracy)
+    na = sub.add_parser(
+        "navigation-accuracy",
+        help="the call through all the aircraft's sensors and the estimator, held out",
+    )
+    na.add_argument("--seeds", type=int, default=100, help="sets of sensors per case; default 100")
+    na.add_argument(
+        "--light-seeds",
+        type=int,
+        default=100,
+        help="light-turbulence flights per case; default 100",
+    )
+    na.add_argument("--parts", metavar="A,B", help=f"only these: {', '.join(PARTS)}")
+    na.add_argument("--workers", type=int, default=None, help="processes (default: every core)")
+    na.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    na.add_argument("--json", action="store_true")
+    na.set_defaults(func=cmd_navigation_accuracy)
     tr = sub.add_parser("transients", help="the paper's Fig. 4: airborne transients")
     tr.add_argument("--style", choices=choices("procedure.style"), default="comfortable")
     tr.add_argument("--set", action="append", metavar="KEY=VALUE")

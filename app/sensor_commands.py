@@ -16,7 +16,7 @@ CONDITION_CHOICES = (*CALM_CONDITIONS, "engine_failure")
 """The conditions the command can be limited to."""
 
 
-def _listed(text: str | None, allowed: tuple[str, ...], flag: str) -> tuple[str, ...] | str | None:
+def listed(text: str | None, allowed: tuple[str, ...], flag: str) -> tuple[str, ...] | str | None:
     """A comma-separated choice list (None: all), or the message naming the bad entries."""
     if text is None:
         return None
@@ -34,8 +34,8 @@ def cmd_sensor_accuracy(args: argparse.Namespace) -> int:
         problems.append(f"--seeds: {args.seeds} (allowed: 2 or more)")
     if args.workers is not None and args.workers < 1:
         problems.append(f"--workers: {args.workers} (allowed: 1 or more)")
-    only = _listed(args.conditions, CONDITION_CHOICES, "--conditions")
-    setups = _listed(args.setups, tuple(u.key for u in SETUPS), "--setups")
+    only = listed(args.conditions, CONDITION_CHOICES, "--conditions")
+    setups = listed(args.setups, tuple(u.key for u in SETUPS), "--setups")
     problems += [p for p in (only, setups) if isinstance(p, str)]
     if problems:
         return bad_input(problems)

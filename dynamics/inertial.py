@@ -95,6 +95,7 @@ class Measured:
     f_along_g: Arr
     f_across_g: Arr
     f_up_g: Arr
+    attitude: Arr | None = None  # the gyros' attitude, body to runway (N x 4); None: the truth
 
     def columns(self) -> dict[str, Arr]:
         """The measurements as series columns (MEASURED_COLUMNS)."""
@@ -107,9 +108,9 @@ class Measured:
         if not parts:
             e = np.zeros(0)
             return Measured(e, e, e, e)
-        return Measured(
-            *(np.concatenate([getattr(p, k) for p in parts]) for k in Measured.__dataclass_fields__)
-        )
+        nx, fa, fc, fu = (np.concatenate([getattr(p, k) for p in parts]) for k in TRUTH_COLUMNS)
+        q = [p.attitude for p in parts if p.attitude is not None]
+        return Measured(nx, fa, fc, fu, np.concatenate(q) if len(q) == len(parts) else None)
 
 
 @lru_cache(maxsize=320)
@@ -234,7 +235,8 @@ class InertialUnit:
         f_m, w_m = self.unit.measure(f_true, w_true, self.temperature_c(cols["t_s"]))
         if self.drifting:
             w_m = self.drift(w_m)
-        f_rw = specific_force_runway(f_m, self.attitude.step(w_m)) / G0_MPS2
+        q_est = self.attitude.step(w_m)
+        f_rw = specific_force_runway(f_m, q_est) / G0_MPS2
         d = math.pi / 180.0
         # the model's n_x plus the unit's error along the same direction: f_meas along the
         # air velocity where the model takes it so (above SLOW_AIR_MPS, the same to rounding),
@@ -243,7 +245,7 @@ class InertialUnit:
         nx = np.asarray(cols["nx"], dtype=float) + nx_along_air(
             (f_m - f_true) / G0_MPS2, cols["alpha_deg"] * d, cols["beta_deg"] * d, cols["tas_mps"]
         )
-        return Measured(nx, f_rw[:, 0], f_rw[:, 1], f_rw[:, 2])
+        return Measured(nx, f_rw[:, 0], f_rw[:, 1], f_rw[:, 2], q_est)
 
 
 def measure_series(sc: Scenario, series: Mapping[str, Arr]) -> Measured:

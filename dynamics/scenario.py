@@ -21,6 +21,7 @@ from pydantic import (
 
 from dynamics.catalog import aircraft_type, known_aircraft
 from dynamics.expect import Expect
+from dynamics.navigation_settings import NAVIGATION_DEFAULTS, NavigationSettings
 from dynamics.random_table import Distribution, RandomTable
 from dynamics.sensor_settings import (
     Interpolation,
@@ -387,6 +388,7 @@ class PredictionSettings(Strict):
         default="linear",
         description="how the unit's calibration is interpolated between its nine temperatures",
     )
+    navigation: NavigationSettings = Field(default_factory=lambda: NavigationSettings())
 
     @model_validator(mode="before")
     @classmethod
@@ -547,10 +549,12 @@ class Scenario(Strict):
     def content_hash(self) -> str:
         """SHA-256 of the canonical JSON of the scenario, its [expect] left out (16 hex digits).
 
-        Values not set (None) are left out of the canonical form, so that a new optional field
-        leaves the hash of every scenario that does not use it, and a campaign's id, as it was.
+        Values not set (None), and the navigation table at its defaults, are left out of the
+        canonical form: a new optional field leaves every other scenario's hash (and campaign id).
         """
         data = self.model_dump(mode="json", exclude={"expect"}, exclude_none=True)
+        if data["prediction"]["navigation"] == NAVIGATION_DEFAULTS:  # added later: see above
+            del data["prediction"]["navigation"]
         blob = json.dumps(data, sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(blob.encode()).hexdigest()[:16]
 

@@ -160,7 +160,9 @@ class AirMotion:
     """What the monitor needs beyond the along-track motion to reckon in the mean air mass:
     the lateral ground speed, the climb rate and the air-data wind (runway axes), m/s; and
     the specific force in runway axes, g (to project n_x on the velocity relative to the mean
-    air rather than on the gusty air velocity; None in series of earlier versions)."""
+    air rather than on the gusty air velocity; None in series of earlier versions); the mean
+    wind as an estimator gives it, m/s (NaN until it has one; None: the monitor averages the
+    air-data wind itself)."""
 
     vy_mps: Arr
     climb_mps: Arr
@@ -169,6 +171,8 @@ class AirMotion:
     f_along_g: Arr | None = None
     f_across_g: Arr | None = None
     f_up_g: Arr | None = None
+    mean_wind_along_mps: Arr | None = None
+    mean_wind_across_mps: Arr | None = None
 
     COLUMNS: ClassVar[tuple[str, ...]] = (
         "vy_mps",
@@ -180,17 +184,19 @@ class AirMotion:
         "f_up_g",
     )
     """The recorded columns it is made of, in the order of its fields."""
+    ESTIMATED_COLUMNS: ClassVar[tuple[str, ...]] = ("mean_wind_along_mps", "mean_wind_across_mps")
+    """The columns an estimator adds (the mean wind), after the recorded ones."""
 
     @staticmethod
     def of(series: Mapping[str, Arr | None]) -> AirMotion | None:
         """The air motion columns of a recorded series, or None when it has none (a series
         of an earlier version, or a synthetic one: the true airspeed is used as it is)."""
-        cols = [series.get(k) for k in AirMotion.COLUMNS]
+        cols = [series.get(k) for k in (*AirMotion.COLUMNS, *AirMotion.ESTIMATED_COLUMNS)]
         arrs = [None if c is None else np.asarray(c, dtype=float) for c in cols]
-        vy, climb, along, across, fa, fc, fu = arrs
+        vy, climb, along, across, fa, fc, fu, ma, mc = arrs
         if vy is None or climb is None or along is None or across is None:
             return None
-        return AirMotion(vy, climb, along, across, fa, fc, fu)
+        return AirMotion(vy, climb, along, across, fa, fc, fu, ma, mc)
 
 
 @dataclass
@@ -347,8 +353,13 @@ class Monitor:
                 )
                 assert gust is not None
                 gust[i] = self.wind.gust_sigma_mps()
+                if air.mean_wind_along_mps is not None and air.mean_wind_across_mps is not None:
+                    ma, mc = float(air.mean_wind_along_mps[i]), float(air.mean_wind_across_mps[i])
+                    w = (ma, mc) if math.isfinite(ma + mc) else None
                 if w is None or self.cfg.mean_wind == "reported":
-                    w = self.c.reported_wind_mps  # the wind the card flew in
+                    # the wind the card flew in, the tower's: until the air data give one (in
+                    # a tailwind, or side-on to a crosswind, the pitot reads nothing at first)
+                    w = self.c.reported_wind_mps
                 if w is not None:
                     # the track's frame in the mean air mass: the speed along it (and up),
                     # and the motion across it (the crosswind's) as an energy offset; the

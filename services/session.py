@@ -17,13 +17,8 @@ from typing import Any
 
 import numpy as np
 
-from dynamics.inertial import (
-    UNIT_INPUTS,
-    InertialUnit,
-    Measured,
-    as_measured,
-    attitude_of_state,
-)
+from dynamics.inertial import UNIT_INPUTS, InertialUnit, Measured, attitude_of_state
+from dynamics.navigation import NAV_INPUTS, Estimated, Navigation, monitor_inputs
 from dynamics.pilot import takeoff_roll_start_s
 from dynamics.recording import COLUMN, PHASE_NAMES
 from dynamics.scenario import Scenario
@@ -69,6 +64,7 @@ class Frame:
     advisory: str
     callouts: tuple[str, ...]  # V1, ROTATE, POSITIVE RATE ... seen so far
     outcome: str | None = None
+    coasting: bool = False  # measured mode: no satellite fix for a while, the position coasts
 
 
 CALLOUTS = {
@@ -107,6 +103,8 @@ class LiveRun:
         st0 = self.sim.model.state()  # what the first sample will record: standing, lined up
         self.sensor.power_up(attitude_of_state(st0), st0.t_s - self.sim.t0_s)
         self._measured: list[Measured] = []  # the unit's measurements, slice by slice
+        self.navigation = Navigation(self.sc)
+        self._estimated: list[Estimated] = []  # measured mode: the estimator's, slice by slice
         self._fed = 0
         self._t_active: float | None = None
         self._events_seen = 0
@@ -136,7 +134,11 @@ class LiveRun:
             going = self.sim.advance(control_steps)
             self._feed()
             if not going:
-                self.result = assess(self.sim, Measured.concat(self._measured))
+                self.result = assess(
+                    self.sim,
+                    Measured.concat(self._measured),
+                    Estimated.concat(self._estimated) if self.navigation.on else None,
+                )
                 if self.manual:
                     self.debrief = debrief(self.result.summary, self.result.series)
                 if self.frames:
@@ -169,21 +171,28 @@ class LiveRun:
             return
         rows = np.asarray([sim.row(i) for i in range(i0, i1)], dtype=float)
         c = lambda k: rows[:, COLUMN[k]]  # noqa: E731
-        m = self.sensor.measure({k: c(k) for k in UNIT_INPUTS})
+        cols = {k: c(k) for k in (*UNIT_INPUTS, *NAV_INPUTS, *AirMotion.COLUMNS, "gear_pos")}
+        m = self.sensor.measure(cols)
         self._measured.append(m)
-        air_cols = as_measured({**{k: c(k) for k in AirMotion.COLUMNS}, **m.columns()})
+        est: dict[str, np.ndarray] = {}
+        if self.navigation.on:
+            part = self.navigation.estimate(cols, m)
+            self._estimated.append(part)
+            est = part.columns()
+        inp, nx = monitor_inputs({**cols, **m.columns(), **est})
         out = p.update_many(
-            c("t_s"),
-            c("x_m"),
-            c("h_cg_m"),
-            c("tas_mps"),
-            c("gs_mps"),
-            m.nx,
-            c("wow_main"),
-            (c("gear_pos") < 0.02).astype(float),
+            inp["t_s"],
+            inp["x_m"],
+            inp["h_cg_m"],
+            inp["tas_mps"],
+            inp["gs_mps"],
+            nx,
+            inp["wow_main"],
+            (inp["gear_pos"] < 0.02).astype(float),
             t_active_s=self._t_active,
-            air=AirMotion.of(air_cols),
+            air=AirMotion.of(inp),
         )
+        coast = est.get("nav_coasting")
         ev = p.events()
         callouts = tuple(self._callouts)
         for k in range(i1 - i0):
@@ -206,7 +215,7 @@ class LiveRun:
             self.frames.append(
                 Frame(
                     t_s=float(r[COLUMN["t_s"]]),
-                    x_m=float(r[COLUMN["x_m"]]),
+                    x_m=float(inp["x_m"][k]),  # where the monitor places it (its markers' frame)
                     h_m=float(r[COLUMN["h_low_m"]]),
                     cas_mps=float(r[COLUMN["cas_mps"]]),
                     gs_mps=float(r[COLUMN["gs_mps"]]),
@@ -221,6 +230,7 @@ class LiveRun:
                     l_res_m=float(out["l_res_corr_m"][k]),
                     advisory=ADVISORY_TEXT[int(out["advisory"][k])],
                     callouts=callouts,
+                    coasting=bool(coast is not None and coast[k] > 0.5),
                 )
             )
         self._fed = sim.n_rows

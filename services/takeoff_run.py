@@ -17,7 +17,8 @@ import numpy as np
 
 from dynamics.atmosphere import GAMMA_AIR, R_AIR_JKGK, tas_from_cas_mps
 from dynamics.environment import Environment
-from dynamics.inertial import InertialUnit, Measured, as_measured
+from dynamics.inertial import InertialUnit, Measured
+from dynamics.navigation import Estimated, estimate_series, monitor_inputs
 from dynamics.pilot import takeoff_roll_start_s
 from dynamics.preflight import prepare_takeoff
 from dynamics.scenario import Scenario
@@ -157,39 +158,61 @@ def call_error_m(x_tvv_m: float | None, truth: Truth, runway_length_m: float) ->
     return x_tvv_m - x_dp
 
 
-def rejudge(r: RunResult, cfg: MonitorConfig, measured: Measured | None = None) -> Prediction:
+def rejudge(
+    r: RunResult,
+    cfg: MonitorConfig,
+    measured: Measured | None = None,
+    estimated: Estimated | None = None,
+) -> Prediction:
     """A finished run judged again by a monitor with other settings, or through other
-    measurements of the same flight (another inertial unit's; None: the run's own)."""
+    measurements of the same flight (another inertial unit's, another estimator's; None: the
+    run's own)."""
     t_act = takeoff_roll_start_s(event_times_s(r.summary["events"]))
-    ser = r.series if measured is None else {**r.series, **measured.columns()}
-    return predict_series(r.constants, as_measured(ser), ser["nx_measured"], t_act, cfg)
+    ser = dict(r.series)
+    if measured is not None:
+        ser.update(measured.columns())
+    if estimated is not None:
+        ser.update(estimated.columns())
+    inputs, nx = monitor_inputs(ser)
+    return predict_series(r.constants, inputs, nx, t_act, cfg)
 
 
 def rejudged_call_error_m(
-    r: RunResult, cfg: MonitorConfig, measured: Measured | None = None
+    r: RunResult,
+    cfg: MonitorConfig,
+    measured: Measured | None = None,
+    estimated: Estimated | None = None,
 ) -> float | None:
     """The takeoff-possible call's error of a finished run judged again (`rejudge`: the same
     truth), m; None where not scored or where that monitor makes no call."""
     if r.summary["tvv_error_m"] is None:
         return None
-    pred = rejudge(r, cfg, measured)
+    pred = rejudge(r, cfg, measured, estimated)
     return call_error_m(pred.x_tvv_m, r.truth, r.constants.runway_length_m)
 
 
-def assess(sim: TakeoffSim, measured: Measured | None = None) -> RunResult:
+def assess(
+    sim: TakeoffSim, measured: Measured | None = None, estimated: Estimated | None = None
+) -> RunResult:
     """Run the monitor over a finished simulation and score it against the truth; the inertial
-    unit's measurements of the whole run are made here unless given (the live session's)."""
+    unit's measurements and, in measured mode, the estimator's outputs of the whole run are
+    made here unless given (the live session's)."""
     sc = sim.sc
     res = sim.result()
     s = res.summary
     ser = res.series
     c = monitor_constants(sc, sim.data)
     cfg = monitor_config(sc)
-    meas = (measured if measured is not None else InertialUnit(sc).measure(ser)).columns()
-    nx_meas = meas["nx_measured"]
+    unit = measured if measured is not None else InertialUnit(sc).measure(ser)
+    meas = unit.columns()
+    est: dict[str, np.ndarray] = {}
+    if sc.prediction.navigation.measured:
+        est = (estimated if estimated is not None else estimate_series(sc, ser, unit)).columns()
     t_act = takeoff_roll_start_s(event_times_s(s["events"]))
-    pred = predict_series(c, as_measured({**ser, **meas}), nx_meas, t_act, cfg)
+    inputs, nx_in = monitor_inputs({**ser, **meas, **est})
+    pred = predict_series(c, inputs, nx_in, t_act, cfg)
     x = ser["x_m"]
+    x_mon = pred.samples.x_m  # where the monitor places the aircraft (the truth in ideal mode)
     act = pred.active > 0.5
     # where judging starts: a true decision point before it is "possible from the start"
     judged = np.flatnonzero(act)
@@ -198,12 +221,12 @@ def assess(sim: TakeoffSim, measured: Measured | None = None) -> RunResult:
     # V1 / VR distance errors: predicted minus the actual remaining ground distance
     err_v1 = np.where(
         act & (x < (truth.x_v1_m or -np.inf)),
-        pred.corr.d_v1_m - ((truth.x_v1_m or 0.0) - x),
+        pred.corr.d_v1_m - ((truth.x_v1_m or 0.0) - x_mon),
         np.nan,
     )
     err_vr = np.where(
         act & (x < (truth.x_vr_m or -np.inf)),
-        pred.corr.d_vr_m - ((truth.x_vr_m or 0.0) - x),
+        pred.corr.d_vr_m - ((truth.x_vr_m or 0.0) - x_mon),
         np.nan,
     )
     err_dp = np.where(
@@ -255,14 +278,41 @@ def assess(sim: TakeoffSim, measured: Measured | None = None) -> RunResult:
     )
     clear = s["outcome"] == "cleared" and (s["obstacle_clearance_m"] or 0.0) >= CLEARANCE_MARGIN_M
     s["false_nogo"] = bool(s["first_nogo_x_m"] is not None and clear)
+    if est:
+        s.update(navigation_summary(est, ser, pred, c))
     cols = dict(ser)
     cols.update(pred.columns())
     cols.update(meas)
+    cols.update(est)
     cols["err_x_dp_m"] = err_dp
     cols["err_d_v1_m"] = err_v1
     cols["err_d_vr_m"] = err_vr
     cols["dist_to_go_m"] = (truth.x_dp_true_m if truth.x_dp_true_m is not None else np.nan) - x
     return RunResult(s, cols, pred, truth, c, cfg)
+
+
+def navigation_summary(
+    est: dict[str, np.ndarray], ser: dict[str, np.ndarray], pred: Prediction, c: Constants
+) -> dict[str, Any]:
+    """The estimator's errors that matter to the monitor (measured mode): X at the
+    takeoff-possible call, m; the mean wind at V1 against the true mean wind, m/s; how long
+    the position coasted without satellite fixes, s."""
+    i = pred.i_tvv
+    x_err = float(est["x_est_m"][i] - ser["x_m"][i]) if i is not None else None
+    committed = np.flatnonzero(pred.past_v1 > 0.5)
+    wind_err = None
+    if len(committed):
+        j = int(committed[0])
+        ma, mc = est["mean_wind_along_est_mps"][j], est["mean_wind_across_est_mps"][j]
+        ta, tc = c.reported_wind_mps or (0.0, 0.0)  # the scenario's mean wind, runway axes
+        if np.isfinite(ma + mc):
+            wind_err = float(np.hypot(ma - ta, mc - tc))
+    dt = float(np.median(np.diff(ser["t_s"]))) if len(ser["t_s"]) > 1 else 0.0
+    return {
+        "x_error_at_tvv_m": _r(x_err),
+        "mean_wind_error_at_v1_mps": _r(wind_err),
+        "coasting_s": _r(float(np.sum(est["nav_coasting"])) * dt),
+    }
 
 
 def advisory_summary(pred: Prediction, ser: dict[str, np.ndarray]) -> dict[str, Any]:

@@ -19,7 +19,7 @@ from dynamics.scenario import Scenario
 from dynamics.scenario_input import ScenarioError, load_scenario
 from services.library import ScenarioLibrary
 from services.session import LiveRun, StandSession
-from ui.fields import Draft, FieldSpec
+from ui.fields import Draft, FieldSpec, optional_text, optional_value
 from ui.indicator_view import IndicatorView
 from ui.operator_role import OperatorRole
 from ui.readout import pilot_html, readout_html, static_html
@@ -257,6 +257,8 @@ class ClientView:
             h: Any = g.add_dropdown(spec.label, opts, initial_value=str(v), hint=hint or None)
         elif spec.kind == "checkbox":
             h = g.add_checkbox(spec.label, bool(v), hint=hint or None)
+        elif spec.kind == "optional":  # a text box: viser's number box cannot be emptied
+            h = g.add_text(spec.label, optional_text(v), hint=hint or None)
         else:
             h = g.add_number(spec.label, float(v or 0.0), step=spec.step, hint=hint or None)
 
@@ -271,6 +273,8 @@ class ClientView:
                 val = round(float(val))
             elif spec.kind == "number" and spec.key == "failure.engine":
                 val = int(val)
+            elif spec.kind == "optional":
+                val = optional_value(str(val))
             self.app.edit(spec, val)
 
         h.on_update(changed)
@@ -313,6 +317,9 @@ class ClientView:
                 elif spec.kind == "checkbox":
                     if h.value != bool(v):
                         h.value = bool(v)
+                elif spec.kind == "optional":  # what is being typed stays unless it differs
+                    if optional_value(str(h.value)) != v:
+                        h.value = optional_text(v)
                 elif v is not None and h.value != float(v):
                     h.value = float(v)
             except Exception:  # a value the control cannot show: the message says why

@@ -20,7 +20,9 @@ from dynamics.scenario_input import ScenarioError, get_dotted, scenario_from_dic
 from services.energy_tuning import present_gains
 from services.takeoff_run import effective_scenario, monitor_config
 
-Kind = Literal["number", "dropdown", "checkbox"]
+Kind = Literal["number", "dropdown", "checkbox", "optional"]
+"""optional: a number that may be left empty (None), typed as text (viser's number box cannot
+be emptied)."""
 
 
 @dataclass
@@ -207,6 +209,48 @@ def _coef_field(name: str) -> FieldSpec:
     )
 
 
+def model_hint(key: str) -> str:
+    """The description declared on a dotted scenario field ("" if none)."""
+    cls: Any = Scenario
+    info = None
+    for part in key.split("."):
+        fields_of = getattr(cls, "model_fields", None)
+        if not fields_of or part not in fields_of:
+            return ""
+        info = fields_of[part]
+        cls = info.annotation
+    return (info.description or "") if info is not None else ""
+
+
+def optional_value(text: str) -> float | str | None:
+    """An optional number box's text as the draft takes it: empty is None, a number a float;
+    anything else is kept as typed, for the scenario model to name the field and refuse it."""
+    t = text.strip()
+    if not t:
+        return None
+    try:
+        return float(t)
+    except ValueError:
+        return t
+
+
+def optional_text(v: Any) -> str:
+    """What an optional number box shows for a draft's value ("" for None)."""
+    if v is None:
+        return ""
+    return f"{v:g}" if isinstance(v, int | float) else str(v)
+
+
+def _nav_field(
+    name: str, label: str, kind: Kind = "number", step: float | None = None
+) -> FieldSpec:
+    """A control of the Navigation folder: its hint and options from the scenario model."""
+    key = f"prediction.navigation.{name}"
+    hint = model_hint(key) + ("; an empty box leaves it unset" if kind == "optional" else "")
+    options = choices(key) if kind == "dropdown" else ()
+    return FieldSpec(key, label, kind, group="Navigation", options=options, step=step, hint=hint)
+
+
 def _unit_temperature_read(d: dict[str, Any], e: Scenario | None) -> float:
     v = get_dotted(d, "prediction.sensor_temperature_c")
     return float(v) if v is not None else round((e or Scenario()).unit_power_up_c, 1)
@@ -389,6 +433,13 @@ def panel_fields(aircraft: list[str], coefficient_names: list[str]) -> list[Fiel
             step=1.0,
             hint="draws the unit's errors (nothing else: the gusts have their own seed)",
         ),
+        _nav_field("mode", "Navigation mode", "dropdown"),
+        _nav_field("air_data", "Air-data grade", "dropdown"),
+        _nav_field("satellite_noise_m", "Satellite noise (1 sigma), m", step=0.5),
+        _nav_field("satellite_rate_hz", "Satellite rate, Hz", step=1.0),
+        _nav_field("satellite_latency_s", "Satellite latency, s", step=0.05),
+        _nav_field("dropout_start_s", "Satellite dropout start, s", "optional"),
+        _nav_field("dropout_s", "Satellite dropout length, s", step=1.0),
     ]
     return f
 

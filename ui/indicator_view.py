@@ -3,11 +3,15 @@
 Each browser has its own (its units, its camera); the panel (ui/client_view.py) owns one and
 hands it every publish tick's `Snapshot`. The 3D view is redrawn less often than the panel
 (15 Hz, about 4 Hz at full speed) and the charts and trajectory less often still (5 Hz).
+After a run: the inertial unit's n_x against the truth, and in measured navigation mode the
+estimator against the truth (the X error, the ground speed and TAS, the mean wind), the
+stretch where the position coasted without satellite fixes shaded.
 """
 
 from __future__ import annotations
 
 import contextlib
+import html
 import math
 from typing import Any
 
@@ -19,7 +23,15 @@ from dynamics.scenario import Scenario
 from services.session import Frame, LiveRun
 from ui.scene import Geometry, IndicatorScene, z_of
 from ui.snapshot import Snapshot
-from ui.units import System, length_unit, length_value, speed_unit, speed_value
+from ui.units import (
+    System,
+    fmt_length,
+    fmt_speed,
+    length_unit,
+    length_value,
+    speed_unit,
+    speed_value,
+)
 
 SCENE_EVERY = 2
 """The 3D view is redrawn every this many publish ticks (15 Hz); the panel every tick."""
@@ -63,6 +75,18 @@ def geometry_of(run: LiveRun | None, sc: Scenario | None) -> Geometry:
 
 NX_WAITING = "n_x, g: measured against the truth after the run"
 """The n_x chart's title before a run has finished."""
+NAV_TITLE = "Estimated against true"
+"""The navigation note's heading and the first words of its charts' titles."""
+NAV_WAITING = f"{NAV_TITLE}: after a run in measured navigation mode"
+"""The navigation note before a run has finished."""
+NAV_IDEAL = (
+    "Navigation ideal: the monitor read the model's truth "
+    "(set Navigation mode to measured to see its estimates against the truth)."
+)
+"""The navigation note after an ideal-mode run."""
+COAST_LABEL = "position coasting (no satellite fix)"
+"""The legend entry of the shaded coasting stretch."""
+COAST_FILL = "rgba(255, 160, 0, 0.28)"
 
 
 def _decimate(n: int, most: int) -> np.ndarray:
@@ -110,6 +134,111 @@ def _nx_chart(g: Any) -> Any:
     )
 
 
+def _coast_series() -> uplot.Series:
+    """The shaded coasting stretch: 1 while coasting, 0 otherwise, filled on a scale of its own."""
+    return uplot.Series(
+        label=COAST_LABEL, stroke=COAST_FILL, fill=COAST_FILL, width=0, scale="coast"
+    )
+
+
+def _motion_axes(s: System) -> tuple[uplot.Axis, ...]:
+    """The axes of the X error and speeds chart, their units the panel's."""
+    return (
+        uplot.Axis(),
+        uplot.Axis(label=f"speed, {speed_unit(s)}"),
+        uplot.Axis(scale="len", side=1, label=f"X error, {length_unit(s)}", grid={"show": False}),
+    )
+
+
+def _wind_axes(s: System) -> tuple[uplot.Axis, ...]:
+    """The axes of the mean wind chart, its unit the panel's."""
+    return (uplot.Axis(), uplot.Axis(label=f"mean wind, {speed_unit(s)}"))
+
+
+def _nav_charts(g: Any) -> tuple[Any, Any, Any]:
+    """The navigation note, the chart of the X error with the ground speed and TAS estimated
+    and true, and the chart of the mean wind estimated and true; the charts hidden at first."""
+    note = g.add_html(f"<div id='nav-note'>{html.escape(NAV_WAITING)}</div>")
+    scales = {"x": uplot.Scale(time=False), "coast": uplot.Scale(range=(0.0, 1.0))}
+    motion = g.add_uplot(
+        tuple(np.zeros(1) for _ in range(7)),
+        (
+            uplot.Series(label="t, s"),
+            uplot.Series(label="X error", stroke="#c62828", width=2, scale="len"),
+            uplot.Series(label="GS est", stroke="#1565c0", width=2),
+            uplot.Series(label="GS true", stroke="#1565c0", dash=(6.0, 4.0), width=1),
+            uplot.Series(label="TAS est", stroke="#2e7d32", width=2),
+            uplot.Series(label="TAS true", stroke="#2e7d32", dash=(6.0, 4.0), width=1),
+            _coast_series(),
+        ),
+        title=NAV_TITLE,
+        scales=scales,
+        axes=_motion_axes("si"),
+        aspect=1.8,
+        visible=False,
+    )
+    wind = g.add_uplot(
+        tuple(np.zeros(1) for _ in range(6)),
+        (
+            uplot.Series(label="t, s"),
+            uplot.Series(label="along est", stroke="#6a1b9a", width=2),
+            uplot.Series(label="along true", stroke="#6a1b9a", dash=(6.0, 4.0), width=1),
+            uplot.Series(label="across est", stroke="#00838f", width=2),
+            uplot.Series(label="across true", stroke="#00838f", dash=(6.0, 4.0), width=1),
+            _coast_series(),
+        ),
+        title=f"{NAV_TITLE}: mean wind",
+        scales=scales,
+        axes=_wind_axes("si"),
+        aspect=2.2,
+        visible=False,
+    )
+    return note, motion, wind
+
+
+def coasting_stretches(t_s: np.ndarray, coasting: np.ndarray) -> list[tuple[float, float]]:
+    """The (first, last) run times of each stretch of samples where the position coasted, s."""
+    on = (np.asarray(coasting, dtype=float) > 0.5).astype(int)
+    edges = np.flatnonzero(np.diff(np.concatenate(([0], on, [0]))))
+    return [
+        (float(t_s[a]), float(t_s[b - 1])) for a, b in zip(edges[::2], edges[1::2], strict=True)
+    ]
+
+
+def _nav_item(key: str, label: str, text: str, si: float | None) -> str:
+    """One figure of the navigation note, its SI value as a data attribute."""
+    data = "" if si is None or not math.isfinite(si) else f"{si:.3f}"
+    return (
+        f"<li>{html.escape(label)}: <b id='nav-{key}' data-si='{data}'>{html.escape(text)}</b></li>"
+    )
+
+
+def nav_note_html(summary: dict[str, Any] | None, measured: bool, system: System) -> str:
+    """The navigation note: waiting (no summary), the ideal-mode line, or a measured-mode
+    run's estimator figures from its summary (X error at the call, mean wind error at V1,
+    coasting)."""
+    if summary is None:
+        return f"<div id='nav-note'>{html.escape(NAV_WAITING)}</div>"
+    if not measured:
+        body = html.escape(NAV_IDEAL)
+    else:
+        x_err, w_err, coast_s = (
+            summary.get(k) for k in ("x_error_at_tvv_m", "mean_wind_error_at_v1_mps", "coasting_s")
+        )
+        body = (
+            "<ul style='margin:2px 0;padding-left:1.2em'>"
+            + _nav_item("x_error", "X error at X_TVV", fmt_length(x_err, system, 1, True), x_err)
+            + _nav_item("wind_error", "mean wind error at V1", fmt_speed(w_err, system, 1), w_err)
+            + _nav_item("coasting", "position coasting", f"{coast_s or 0.0:.1f} s", coast_s)
+            + "</ul>"
+        )
+    mode = "measured" if measured else "ideal"
+    return (
+        f"<div id='nav-note' data-mode='{mode}' style='margin-top:4px'>"
+        f"<b>{html.escape(NAV_TITLE)}</b><div>{body}</div></div>"
+    )
+
+
 def _parked_frame() -> Frame:
     """The symbol at the brake-release point before any run."""
     return Frame(
@@ -143,6 +272,10 @@ class IndicatorView:
         self.v_chart: Any = None
         self.nx_chart: Any = None
         self._nx_drawn: tuple[int, bool] = (-1, False)  # the run and whether it was finished
+        self.nav_note: Any = None  # the estimator against the truth (measured mode)
+        self.nav_motion: Any = None
+        self.nav_wind: Any = None
+        self._nav_drawn: tuple[int, bool, System] | None = None
         self._tick = 0
         self._gen = -1
         self._system_drawn: System | None = None
@@ -157,6 +290,7 @@ class IndicatorView:
         self.h_chart = _chart(g, "Height", "height", "#1b5e20")
         self.v_chart = _chart(g, "Airspeed", "CAS", "#0d47a1")
         self.nx_chart = _nx_chart(g)
+        self.nav_note, self.nav_motion, self.nav_wind = _nav_charts(g)
 
     def draw(
         self, snap: Snapshot, draft: Scenario | None, system: System, full_speed: bool
@@ -202,6 +336,9 @@ class IndicatorView:
             if (snap.generation, final) != self._nx_drawn:
                 self._nx_drawn = (snap.generation, final)
                 self._nx_chart(snap.run if final else None)
+            if (snap.generation, final, system) != self._nav_drawn:
+                self._nav_drawn = (snap.generation, final, system)
+                self._nav_charts(snap.run if final else None, system)
             if self.follow and not final:
                 self._camera_to(f.x_m + 300.0, z_of(max(f.h_m, 0.0)) * 0.6 + 40.0)
             elif self.follow and not self._overview_shown:
@@ -255,4 +392,49 @@ class IndicatorView:
         self.nx_chart.title = (
             f"n_x, g: {run.sc.prediction.sensor} unit against the truth "
             f"(error {float(np.mean(err_mg)):+.2f} mg mean, {float(np.std(err_mg)):.2f} mg sd)"
+        )
+
+    def _nav_charts(self, run: LiveRun | None, s: System) -> None:
+        """After a measured-mode run, the estimator against the truth in the panel's units,
+        the coasting stretch shaded; after an ideal-mode run only the note; before, waiting."""
+        res = None if run is None else run.result
+        ser = res.series if res is not None else {}
+        measured = run is not None and run.sc.prediction.navigation.measured and "x_est_m" in ser
+        self.nav_note.content = nav_note_html(res.summary if res else None, measured, s)
+        self.nav_motion.visible = self.nav_wind.visible = measured
+        if res is None or not measured:
+            return
+        t = ser["t_s"]
+        coast = ser["nav_coasting"]
+        k_len, k_sp = length_value(1.0, s), speed_value(1.0, s)  # display units per m, per m/s
+        self.nav_motion.axes, self.nav_wind.axes = _motion_axes(s), _wind_axes(s)
+        x_err = (ser["x_est_m"] - ser["x_m"]) * k_len
+        i = _decimate(len(t), CHART_POINTS)
+        self.nav_motion.data = (
+            t[i],
+            x_err[i],
+            *(ser[c][i] * k_sp for c in ("gs_est_mps", "gs_mps", "tas_est_mps", "tas_mps")),
+            coast[i],
+        )
+        coast_s = float(res.summary.get("coasting_s") or 0.0)
+        where = ", ".join(f"{a:.1f}-{b:.1f} s" for a, b in coasting_stretches(t, coast))
+        lu, su = length_unit(s), speed_unit(s)
+        self.nav_motion.title = (
+            f"{NAV_TITLE}: X error, {lu} (right); ground speed and TAS, {su}, estimated and "
+            f"true (X error {float(np.min(x_err)):+.1f} to {float(np.max(x_err)):+.1f} {lu}; "
+            + (f"coasting {coast_s:.1f} s shaded, {where})" if where else "no coasting)")
+        )
+        # the true mean wind in runway axes: the scenario's (none given: still air)
+        ta, tc = res.constants.reported_wind_mps or (0.0, 0.0)
+        ma, mc = ser["mean_wind_along_est_mps"] * k_sp, ser["mean_wind_across_est_mps"] * k_sp
+        valid = np.flatnonzero(np.isfinite(ma + mc))  # NaN until the air data are valid
+        if len(valid) == 0:
+            valid = np.arange(1)
+            ma, mc = np.zeros(len(t)), np.zeros(len(t))
+        j = valid[_decimate(len(valid), CHART_POINTS)]
+        ones = np.ones(len(j))
+        self.nav_wind.data = (t[j], ma[j], ones * ta * k_sp, mc[j], ones * tc * k_sp, coast[j])
+        self.nav_wind.title = (
+            f"{NAV_TITLE}: mean wind, {su}, along and across the runway, estimated and true "
+            f"(true {fmt_speed(ta, s, 1)} along, {fmt_speed(tc, s, 1)} across)"
         )

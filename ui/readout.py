@@ -11,7 +11,7 @@ import math
 from typing import Any
 
 from services.session import Frame
-from ui.scene import EXAGGERATION
+from ui.scene import COASTING_LABEL, EXAGGERATION
 from ui.units import System, fmt_length, fmt_speed
 
 DISCLAIMER = (
@@ -50,6 +50,17 @@ def advisory_block(advisory: str) -> str:
     )
 
 
+def coasting_block(f: Frame, element_id: str = "ro-coasting") -> str:
+    """The coasting cue, a block of its own under the advisory ("" while fixes come)."""
+    if not f.coasting:
+        return ""
+    return (
+        f'<div id="{element_id}" style="background:#ffb300;color:#000;font-weight:700;'
+        'padding:3px 8px;border-radius:4px;margin:2px 0;border:2px dashed #000">'
+        f"&#x26A0; {html.escape(COASTING_LABEL)}</div>"
+    )
+
+
 def readout_html(
     f: Frame | None,
     system: System,
@@ -67,6 +78,7 @@ def readout_html(
         parts.append("<div>No run yet: press <b>Start takeoff</b>.</div>")
     else:
         parts.append(advisory_block(f.advisory))
+        parts.append(coasting_block(f))
         if f.callouts:
             parts.append(
                 f'<div id="ro-callout" style="font-weight:700;letter-spacing:0.05em">'
@@ -182,6 +194,7 @@ def after_run_html(s: dict[str, Any], system: System) -> str:
             s.get("obstacle_clearance_m"),
         ),
         _row("advisory_v1", "advisory at V1", str(s.get("advisory_at_v1") or "-")),
+        *navigation_rows(s, system),
     ]
     reason = html.escape(str(s.get("outcome_reason") or ""))
     return (
@@ -191,6 +204,30 @@ def after_run_html(s: dict[str, Any], system: System) -> str:
     )
 
 
+def navigation_rows(s: dict[str, Any], system: System) -> list[str]:
+    """A measured-mode run's estimator errors for the after-run table ([] in ideal mode)."""
+    if "coasting_s" not in s:
+        return []
+    x_err, w_err, coast = (
+        s.get(k) for k in ("x_error_at_tvv_m", "mean_wind_error_at_v1_mps", "coasting_s")
+    )
+    return [
+        _row(
+            "nav_x_error",
+            "position error at X_TVV (estimated - true)",
+            fmt_length(x_err, system, 1, sign=True),
+            x_err,
+        ),
+        _row(
+            "nav_wind_error",
+            "mean wind error at V1 (|estimated - true|)",
+            fmt_speed(w_err, system, 1),
+            w_err,
+        ),
+        _row("nav_coasting", "position coasting", f"{coast or 0.0:.1f} s", coast),
+    ]
+
+
 def pilot_html(f: Frame | None, system: System, speeds: dict[str, float] | None) -> str:
     """The trainee's view in the Pilot tab: airspeed against V1 / VR / V2, advisory, callout."""
     if f is None:
@@ -198,7 +235,7 @@ def pilot_html(f: Frame | None, system: System, speeds: dict[str, float] | None)
     sp = " / ".join(fmt_speed(speeds[k], system) for k in ("v1", "vr", "v2")) if speeds else "-"
     call = html.escape(f.callouts[-1]) if f.callouts else "&nbsp;"
     return (
-        f"<div id='pilot-ro'>{advisory_block(f.advisory)}"
+        f"<div id='pilot-ro'>{advisory_block(f.advisory)}{coasting_block(f, 'pilot-coasting')}"
         f"<div style='font-size:1.6em;font-weight:700' id='pilot-cas'>"
         f"{fmt_speed(max(f.cas_mps, 0.0), system)}</div>"
         f"<div>V1 / VR / V2: <b>{sp}</b></div>"

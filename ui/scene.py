@@ -29,6 +29,8 @@ AMBER = (220, 140, 0)
 RED = (200, 30, 30)
 BLUE = (30, 90, 200)
 PURPLE = (130, 60, 170)
+COASTING_LABEL = "POSITION COASTING \u2014 no satellite fix"
+"""Over the aircraft while its position coasts without satellite fixes (ui/readout.py's cue)."""
 
 
 @dataclass(frozen=True)
@@ -279,7 +281,10 @@ class IndicatorScene:
         self.symbol.position = (f.x_m, 0.0, z_of(max(f.h_m, 0.0)) + 2.0)
         self.symbol.wxyz = pitch_wxyz(f.theta_deg)
         self.advisory_label.position = (f.x_m, 0.0, z_of(max(f.h_m, 0.0)) + 40.0)
-        self.advisory_label.text = f.advisory if f.advisory != "-" else ""
+        # the coasting cue is the advisory label's top line: one block, never over the advisory
+        lines = [COASTING_LABEL] if f.coasting else []
+        lines += [f.advisory] if f.advisory != "-" else []
+        self.advisory_label.text = "\n".join(lines)
         self.callout_label.position = (f.x_m, 0.0, z_of(max(f.h_m, 0.0)) - 12.0)
         self.callout_label.text = f.callouts[-1] if f.callouts else ""
         if f.tvv_reached and f.x_tvv_m is not None:

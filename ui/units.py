@@ -32,20 +32,29 @@ def length_value(x_m: float, system: System) -> float:
     return x_m / FT_M if system == "pilot" else x_m
 
 
-def fmt_speed(v_mps: float | None, system: System) -> str:
-    """A speed as text with its unit ("-" when unknown)."""
+def _number(v: float, digits: int, sign: bool) -> str:
+    """A number to so many digits after the point, a "+" before a positive one if sign; no
+    "-0" for what rounds to zero."""
+    text = f"{v:{'+' if sign else ''}.{digits}f}"
+    return text if float(text) != 0.0 else f"{0.0:{'+' if sign else ''}.{digits}f}"
+
+
+def fmt_speed(v_mps: float | None, system: System, digits: int = 0, sign: bool = False) -> str:
+    """A speed as text with its unit ("-" when unknown); digits after the point, sign: "+"
+    before a positive value."""
     if v_mps is None or not math.isfinite(v_mps):
         return "-"
-    return f"{speed_value(v_mps, system):.0f} {speed_unit(system)}"
+    return f"{_number(speed_value(v_mps, system), digits, sign)} {speed_unit(system)}"
 
 
-def fmt_length(x_m: float | None, system: System) -> str:
-    """A distance or height as text with its unit ("-" when unknown, "never" when infinite)."""
+def fmt_length(x_m: float | None, system: System, digits: int = 0, sign: bool = False) -> str:
+    """A distance or height as text with its unit ("-" when unknown, "never" when infinite);
+    digits after the point, sign: "+" before a positive value."""
     if x_m is None or math.isnan(x_m):
         return "-"
     if math.isinf(x_m):
         return "never" if x_m > 0 else "none"
-    return f"{length_value(x_m, system):.0f} {length_unit(system)}"
+    return f"{_number(length_value(x_m, system), digits, sign)} {length_unit(system)}"
 
 
 def tick_step(span: float) -> float:
