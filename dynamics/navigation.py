@@ -44,7 +44,7 @@ from dynamics.inertial import Measured, as_measured, attitude_quaternions
 from dynamics.scenario import Scenario
 from dynamics.units import G0_MPS2
 from sensors import grade, specific_force_runway
-from sensors.air_wind import AirWind
+from sensors.air_wind import VALID_ABOVE_MPS, AirWind
 from sensors.kalman_channel import POSITION, VELOCITY, Channel, Epoch
 from sensors.pitot_static import AIR_DATA_GRADES, R_AIR_JKGK, PitotStatic
 from sensors.satellite import Fix, Receiver, SatelliteFigures
@@ -85,8 +85,9 @@ ESTIMATED_FOR = {
 }
 """The monitor's inputs and the estimated columns that stand in for them in measured mode."""
 MODEL_ACCEL_PSD = 0.005**2
-"""What the filter allows beside the accelerometer's own noise for the trapezoidal integration
-between samples and the attitude's errors, (m/s^2)^2/Hz."""
+"""What the filter allows beside the accelerometer's own noise for what its model leaves out
+(the attitude's errors turning the unit's errors into runway axes, their changes with
+temperature), (m/s^2)^2/Hz."""
 GROUND_HEIGHT_SIGMA_M = 0.1
 """On the wheels the CG's height is its height at rest within this (the struts extend as the
 wings lift), m."""
@@ -242,7 +243,8 @@ class Navigation:
         return horizontal, vertical
 
     def _coasting(self, fixes: list[Fix], i0: int, n: int) -> Arr:
-        """1 where the last delivered fix is older than COAST_PERIODS fix periods."""
+        """1 where COAST_PERIODS fix periods and the latency have passed since the last
+        delivered fix arrived."""
         self._arrivals.extend(f.arrival_index for f in fixes if f.position_m is not None)
         idx = i0 + np.arange(n)
         arr = np.array([self.last_fix_index, *self._arrivals])  # arrivals come in order
@@ -321,6 +323,10 @@ class Navigation:
         side = np.tan(ad.beta_rad) / np.maximum(np.cos(ad.alpha_rad), 1e-3)
         air_body = u[:, None] * np.stack([np.ones_like(u), side, np.tan(ad.alpha_rad)], axis=-1)
         air_rw = specific_force_runway(air_body, q)
+        # the whole airspeed where the pitot's axial speed makes the vanes' angles worth
+        # reading; below it the axial speed itself (side-on to a crosswind at a crawl,
+        # tan(beta) / cos(alpha) carries nothing but the vanes' errors)
+        tas = np.where(u >= VALID_ABOVE_MPS, np.linalg.norm(air_body, axis=-1), u)
         coasting = self._coasting(fixes, i0, n)
         w = self.wind.update(gs, vy, air_rw[:, 0], air_rw[:, 1], u)
         # n_x along the estimated air velocity (the monitor's own direction)
@@ -333,7 +339,7 @@ class Navigation:
         return Estimated(
             x_est_m=x,
             h_est_m=h,
-            tas_est_mps=ad.tas_mps * w.ratio,
+            tas_est_mps=tas * w.ratio,
             cas_est_mps=ad.cas_mps,
             gs_est_mps=gs,
             vy_est_mps=vy,

@@ -1,5 +1,7 @@
 """The inertial unit: MEMS and navigation-grade accelerometers and gyros after the journal's
-calibration article (Kuznetsov, Galkin, Kondratyev, Vorobyev; Trudy MIEA 27, 2019).
+calibration article (Kuznetsov, Galkin, Kondratyev, Vorobyev; Trudy MIEA 27, 2019). Beside it
+the rest of what an aircraft measures and the estimator's parts (docs/NAVIGATION.md):
+`pitot_static`, `satellite`, `kalman_channel`, `air_wind`.
 
 Pure numpy/scipy, the bottom layer: it imports nothing from the project's other packages; the
 physics feeds it arrays (true specific force and body rates, temperature) and reads back the

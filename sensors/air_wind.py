@@ -110,11 +110,13 @@ within 100 m^2/s^2): the data alone, kept solvable."""
 class AirWind:
     """The running fit of one run (`update` per slice).
 
-    The fit's weights follow what the residual about the line is made of: the air data's noise,
-    white but for the pitot line's lag and falling as 1 / V (its level from the residual's
-    first differences), and
-    gusts, correlated over GUST_PATH_M of air path (the rest of the residual's spread about
-    the data's own line): a sample counts as 1 / (noise^2 + gusts^2 GUST_PATH_M / (V dt)).
+    The fit's information follows what the residual about the line is made of: the air data's
+    noise, falling as 1 / V (its level from the residual's first differences, the pitot lag's
+    correlation taken out of the level though not out of the count), and gusts, correlated
+    over GUST_PATH_M of air path (the rest of the residual's spread about the data's own line,
+    once PRIOR_PATH_M has been flown). Every sample so far is counted at the present levels:
+    in calm air by u^2 over the noise, in gusts by its air path over the gusts' variance and
+    scale, the two blended by how far the present sample's gusts outweigh its noise.
     """
 
     def __init__(
@@ -162,10 +164,8 @@ class AirWind:
         step = raw - prev
         both = np.isfinite(step)
         half_sq = np.where(both, 0.5 * np.where(both, step, 0.0) ** 2, 0.0)
-        if n and ok.any():
-            self.last_wind = float(raw[np.flatnonzero(ok)[-1]])
-        elif n:
-            self.last_wind = None
+        if n:  # the slice's last sample's (None where it is not valid: no difference across)
+            self.last_wind = float(raw[-1]) if ok[-1] else None
         # the noise of a pressure reading is V's over rho V: its square times u^2 is the level
         w_d = np.where(both, path, 0.0)
         tas2 = np.where(ok, tas * tas, 0.0)

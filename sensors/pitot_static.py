@@ -81,7 +81,19 @@ class AirDataFigures:
         return self.noise_pa_rthz / math.sqrt(2.0 * dt_s) / (rho_kgm3 * max(v_mps, 1.0))
 
 
-IDEAL_AIR_DATA = AirDataFigures("ideal", "the model's truth", 0, 0, 0, 0, 0, 0, 0, 0, 0)
+IDEAL_AIR_DATA = AirDataFigures(
+    "ideal",
+    "the model's truth (the pitot's axial airspeed, the true angles)",
+    0,
+    0,
+    0,
+    0,
+    0,
+    0,
+    0,
+    0,
+    0,
+)
 ADC = AirDataFigures(
     "adc",
     "an air-data computer after its position-error calibration (figures chosen: CS 25.1323 "
@@ -173,8 +185,10 @@ def draw_air_data_errors(g: AirDataFigures, seed: int) -> AirDataErrors:
 @dataclass(frozen=True)
 class AirData:
     """A slice of air-data outputs: the true and calibrated airspeed an air-data computer gives
-    (from the impact pressure along the pitot's axis, the body's forward axis, m/s), the flow
-    angles (rad), the static pressure (Pa) and the air temperature (K) as measured."""
+    from the impact pressure along the pitot's axis (the body's forward component of the air
+    velocity, u = V cos(alpha) cos(beta), m/s; the whole airspeed follows from it and the
+    vanes' angles), the flow angles (rad), the static pressure (Pa) and the air temperature
+    (K) as measured."""
 
     tas_mps: Arr
     cas_mps: Arr
@@ -186,8 +200,9 @@ class AirData:
 
 class PitotStatic:
     """One run's air-data system: its constant errors, its noise stream and its pitot lag,
-    slice by slice (the same numbers in any slicing: noise is drawn in blocks by sample count
-    and the lag's state is carried)."""
+    slice by slice (the same numbers in any slicing: the noise comes from one generator in
+    sample order and the lag's state is carried). Noise densities are one-sided: a sample's
+    sigma is the density over the Nyquist band, N / sqrt(2 dt)."""
 
     def __init__(self, g: AirDataFigures, seed: int, dt_s: float) -> None:
         self.grade = g

@@ -388,15 +388,15 @@ def navigation_accuracy(
             "largest_error_mps": round(max(errs), 3) if errs else None,
             "mean_error_mps": round(float(np.mean(errs)), 3) if errs else None,
             "by_direction": {
-                f"{d:g}": round(
-                    max(
-                        e
+                f"{d:g}": max(
+                    (
+                        round(e, 3)
                         for c in results["wind"]
                         if c["from_deg"] == d
                         for e in c["wind_errors_mps"]
                         if e is not None
                     ),
-                    3,
+                    default=None,
                 )
                 for d in WIND_DIRECTIONS_DEG
             },

@@ -218,7 +218,8 @@ def assess(
     judged = np.flatnonzero(act)
     x_act = float(x[judged[0]]) if len(judged) else (float(x[-1]) if t_act is not None else 0.0)
     truth = truth_from_run(s, c.l_obs_m, x_act, c.runway_length_m)
-    # V1 / VR distance errors: predicted minus the actual remaining ground distance
+    # V1 / VR errors: where the monitor places the point (its X plus its distance to go) minus
+    # where it truly is (in ideal mode: the distance to go against the true one)
     err_v1 = np.where(
         act & (x < (truth.x_v1_m or -np.inf)),
         pred.corr.d_v1_m - ((truth.x_v1_m or 0.0) - x_mon),
