@@ -53,8 +53,7 @@ class _Pending:
 
 @dataclass
 class _State:
-    index: int  # the sample the estimate is valid at
-    t_s: float  # its time
+    t_s: float  # the time the estimate is valid at
     x: list[list[float]]  # per axis: position, velocity, bias
     p: Mat  # the covariance, the same for every axis
     v_sum: list[float]  # the running sums at that sample, per axis
@@ -131,7 +130,7 @@ class Channel:
         for i in range(3):
             p[i][i] = p0[i]
         zeros = [0.0] * self.axes
-        self.epoch = _State(0, 0.0, [list(x) for x in x0], p, zeros, zeros)
+        self.epoch = _State(0.0, [list(x) for x in x0], p, zeros, zeros)
         self.t_last: float | None = None  # the last sample's time
         self.pending: deque[_Pending] = deque()
         self._q: dict[float, Mat] = {}  # the process noise by interval (a few intervals recur)
@@ -155,7 +154,7 @@ class Channel:
                 x[0] += k0 * nu
                 x[1] += k1 * nu
                 x[2] += k2 * nu
-        self.epoch = _State(p.epoch.valid_index, p.t_s, xs, cov, p.v_sum, p.w_sum)
+        self.epoch = _State(p.t_s, xs, cov, p.v_sum, p.w_sum)
 
     def run(self, t_s: Arr, accel_mps2: Arr, epochs: list[Epoch]) -> tuple[Arr, Arr, Arr, Arr]:
         """A slice of sample times (s; an event's sample may fall between the regular ones) and

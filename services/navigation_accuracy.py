@@ -37,15 +37,13 @@ from dynamics.scenario import Scenario
 from dynamics.scenario_input import derive, load_scenario
 from predictors.monitor import Prediction
 from services.accuracy import conditions
-from services.sensor_accuracy import CALM_CONDITIONS
+from services.sensor_accuracy import CALM_CONDITIONS, flown_scenario
 from services.takeoff_run import (
     CLEARANCE_MARGIN_M,
     RunResult,
     advisory_summary,
-    assess,
     call_error_m,
     navigation_summary,
-    prepare,
     rejudge,
 )
 
@@ -138,14 +136,6 @@ def calm_trials(job: tuple[str, str, int, float | None]) -> dict[str, Any]:
         "ideal_error_m": r.summary["tvv_error_m"],
         "trials": trials,
     }
-
-
-def flown_scenario(sc: Scenario) -> tuple[Scenario, RunResult]:
-    """A scenario flown once: its scenario as flown (the defaults file's values in it) and its
-    result."""
-    sim = prepare(sc)
-    sim.run()
-    return sim.sc, assess(sim)
 
 
 def wind_trials(job: tuple[str, float, int]) -> dict[str, Any]:

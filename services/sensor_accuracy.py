@@ -73,11 +73,17 @@ SETUPS: tuple[UnitSetup, ...] = (
 """The unit set-ups, in the table's order."""
 
 
-def flown(path: Path) -> tuple[Scenario, RunResult]:
-    """A case flown once with the ideal unit: its scenario as flown and its result."""
-    sim = prepare(load_scenario(path))
+def flown_scenario(sc: Scenario) -> tuple[Scenario, RunResult]:
+    """A scenario flown once: its scenario as flown (the defaults file's values in it) and its
+    result."""
+    sim = prepare(sc)
     sim.run()
     return sim.sc, assess(sim)
+
+
+def flown(path: Path) -> tuple[Scenario, RunResult]:
+    """A case flown once with the ideal unit: its scenario as flown and its result."""
+    return flown_scenario(load_scenario(path))
 
 
 RATE_KEY = "prediction.sensor_temperature_rate_c_per_min"
