@@ -26,7 +26,7 @@ from app.inputs import EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_OK
 from app.navigation_commands import cmd_navigation_accuracy
 from app.run_commands import cmd_check, cmd_list, cmd_run, cmd_schema
 from app.sensor_commands import CONDITION_CHOICES, cmd_sensor_accuracy
-from dynamics.scenario import CORRECTIONS
+from dynamics.prediction_settings import CORRECTIONS
 from dynamics.scenario_fields import choices, literal_values
 from services.library import DEFAULT_DB, USER_SCENARIOS_DIR
 from services.limits import CLI_CAMPAIGN

@@ -12,7 +12,8 @@ from typing import Any
 
 from app.inputs import EXIT_OK, bad_input, scenarios_of, with_overrides
 from dynamics.catalog import aircraft_type
-from dynamics.scenario import CORRECTIONS, Scenario
+from dynamics.prediction_settings import CORRECTIONS
+from dynamics.scenario import Scenario
 from dynamics.scenario_input import ScenarioError
 from services.accuracy import accuracy, accuracy_figure
 from services.calibrate import calibrate

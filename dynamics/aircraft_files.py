@@ -92,9 +92,9 @@ def _derive_bundled(at: AircraftType) -> Path:
                 at.tail_strike_pitch_deg,
                 at.lift_correction,
                 at.flap_position_property,
-                _omitted_systems(at),
-                _rudder_correction(at),
-                _omitted_fcs_inputs(at),
+                at.omit_systems,
+                at.rudder_correction_cn,
+                at.omit_fcs_inputs,
             )
         ).encode()
     ).hexdigest()[:12]
@@ -108,9 +108,9 @@ def _derive_bundled(at: AircraftType) -> Path:
         for el in root.findall(tag):
             root.remove(el)
     for el in root.findall("system"):  # systems the metadata leaves out, e.g. FlightGear glue
-        if {el.get("file"), el.get("name")} & set(_omitted_systems(at)):
+        if {el.get("file"), el.get("name")} & set(at.omit_systems):
             root.remove(el)
-    omit_fcs_inputs(root, _omitted_fcs_inputs(at))
+    omit_fcs_inputs(root, at.omit_fcs_inputs)
     mb = root.find("mass_balance")
     if mb is None or at.payload_x_m is None:
         raise ValueError(
@@ -145,8 +145,8 @@ def _derive_bundled(at: AircraftType) -> Path:
         ET.SubElement(c, "damping_coeff", {"unit": "LBS/FT/SEC"}).text = "20000"
     if at.lift_correction:
         add_lift_correction(root, at.flap_position_property, at.lift_correction)
-    if _rudder_correction(at):
-        add_rudder_correction(root, _rudder_correction(at))
+    if at.rudder_correction_cn:
+        add_rudder_correction(root, at.rudder_correction_cn)
     add_thrust_scatter(root)
     out.parent.mkdir(parents=True, exist_ok=True)
     # the file's own folder may hold the engines and systems it loads by name (Engines/,
@@ -161,19 +161,6 @@ def _derive_bundled(at: AircraftType) -> Path:
         tree.write(fh, encoding="utf-8", xml_declaration=True)
     os.replace(tmp, out)
     return out_dir
-
-
-def _omitted_systems(at: AircraftType) -> tuple[str, ...]:
-    """The file's <system> elements (by file or name) the type's metadata leaves out of the
-    derived copy ([stand] omit_systems), e.g. one that reads properties only FlightGear has."""
-    return tuple(str(x) for x in at.extra.get("stand", {}).get("omit_systems", []))
-
-
-def _omitted_fcs_inputs(at: AircraftType) -> tuple[tuple[str, str], ...]:
-    """The (component name, input property) pairs the type's metadata leaves out of the
-    file's control laws ([stand] omit_fcs_inputs)."""
-    pairs = at.extra.get("stand", {}).get("omit_fcs_inputs", [])
-    return tuple((str(c), str(i)) for c, i in pairs)
 
 
 def omit_fcs_inputs(root: ET.Element, pairs: tuple[tuple[str, str], ...]) -> None:
@@ -191,12 +178,6 @@ def omit_fcs_inputs(root: ET.Element, pairs: tuple[tuple[str, str], ...]) -> Non
                     removed += 1
         if not removed:
             raise ValueError(f"omit_fcs_inputs: no input {prop!r} in a component {comp_name!r}")
-
-
-def _rudder_correction(at: AircraftType) -> float:
-    """The yaw-moment coefficient the type's metadata adds per unit of rudder pedal
-    ([stand] rudder_correction_cn, in the file's sign convention; 0: none)."""
-    return float(at.extra.get("stand", {}).get("rudder_correction_cn", 0.0))
 
 
 def _added_aero_product(root: ET.Element, axis: str, name: str, what: str) -> ET.Element:

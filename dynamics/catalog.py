@@ -99,6 +99,7 @@ class AircraftType:
     vmcg_mps: float
     vmca_mps: float
     notes: str = ""
+    cg_range_mac: tuple[float, float] = (0.10, 0.50)  # the takeoff CGs the stand flies it at
     payload_x_m: tuple[float, float] | None = None  # bundled: stations the stand adds
     tail_x_m: float | None = None  # bundled: tail-strike point the stand adds
     takeoff_trim_cg_mac: tuple[float, ...] = (0.35,)
@@ -115,7 +116,13 @@ class AircraftType:
     published: PublishedSpeeds | None = None
     refused: str | None = None  # the measured reason a type cannot fly a takeoff
     adapted: tuple[str, ...] = ()  # what the stand adapts of the file, said in the metadata
-    extra: dict[str, Any] = field(default_factory=dict)
+    # how the stand drives a file that differs from JSBSim's conventions ([stand] table):
+    inputs: dict[str, str] = field(default_factory=dict)  # stand property -> the file's ("{i}")
+    properties: dict[str, float] = field(default_factory=dict)  # constant inputs set first
+    omit_systems: tuple[str, ...] = ()  # <system> elements (file or name) left out of the copy
+    omit_fcs_inputs: tuple[tuple[str, str], ...] = ()  # (component, input) left out
+    rudder_correction_cn: float = 0.0  # yaw-moment coefficient added per unit rudder pedal
+    engine_rundown_in_model: bool = False  # the file models a failed engine's run-down
 
     @property
     def climb_gradient_min(self) -> float:
@@ -124,10 +131,16 @@ class AircraftType:
 
     @property
     def speeds_status(self) -> str:
-        """ "speeds checked" when a published V-speed table covers the takeoff flaps, else
-        "flies, speeds unchecked"."""
-        if self.published is not None and self.published.column(self.takeoff_flaps_deg):
+        """What of the takeoff speeds a published table covers at the takeoff flaps: "speeds
+        checked" (VR and V2), "V2 checked, VR unchecked" or "VR checked, V2 unchecked" (one
+        published), else "flies, speeds unchecked"."""
+        p, f = self.published, float(self.takeoff_flaps_deg)
+        v2 = p is not None and bool(p.v2_kt.get(f))
+        vr = p is not None and bool(p.vr_kt.get(f))
+        if v2 and vr:
             return "speeds checked"
+        if v2 or vr:
+            return f"{'V2' if v2 else 'VR'} checked, {'VR' if v2 else 'V2'} unchecked"
         return "flies, speeds unchecked"
 
     def engine_name(self, engine: int) -> str:
@@ -162,8 +175,65 @@ class AircraftType:
         return self.lemac_x_m + cg_mac * self.mac_m
 
 
-def _from_toml(name: str, path: Path, source: str) -> AircraftType:
+METADATA_KEYS: dict[str, tuple[str, ...]] = {
+    "aircraft": (
+        "title", "mtow_kg", "oew_kg", "min_takeoff_mass_kg", "max_accepted_mass_kg", "mac_m",
+        "lemac_x_m", "engines", "fuel_kg", "notes", "critical_engine", "engine_names",
+        "cg_range_mac",
+    ),
+    "flaps": (
+        "takeoff_deg", "detents_deg", "detents_cmd_norm", "position_property", "position_unit",
+        "takeoff_options_deg",
+    ),
+    "geometry": ("tail_strike_pitch_deg", "tyre_pressure_psi", "anti_skid"),
+    "speeds": ("vr_over_v2", "vmcg_mps", "vmca_mps", "v2_over_vsr"),
+    "stand": (
+        "payload_x_m", "tail_x_m", "takeoff_trim_cg_mac", "takeoff_trim", "lift_correction",
+        "adapted", "inputs", "properties", "omit_systems", "omit_fcs_inputs",
+        "rudder_correction_cn", "engine_rundown_in_model",
+    ),
+    "published": ("source", "mass", "mass_unit", "v2_kt", "vr_kt"),
+    "refused": ("reason",),
+}  # fmt: skip
+"""The tables and keys a type's metadata file may hold (anything else is a misspelling)."""
+
+
+def _check_keys(d: dict[str, Any], path: Path) -> None:
+    """Refuse a metadata file with a table or key the stand does not read, naming it."""
+    problems = [
+        f"[{t}]: not a metadata table (allowed: {', '.join(METADATA_KEYS)})"
+        for t in d
+        if t not in METADATA_KEYS
+    ]
+    for t, keys in METADATA_KEYS.items():
+        table = d.get(t, {})
+        if not isinstance(table, dict):
+            problems.append(f"[{t}]: a table expected")
+            continue
+        problems += [
+            f"[{t}] {k}: not a key of this table (allowed: {', '.join(keys)})"
+            for k in table
+            if k not in keys
+        ]
+    if problems:
+        raise ValueError(f"{path}: " + "; ".join(problems))
+
+
+def _cg_range(v: Any, path: Path) -> tuple[float, float]:
+    """[aircraft] cg_range_mac: [forward, aft], fractions of the MAC, forward < aft."""
+    if not (isinstance(v, list) and len(v) == 2 and 0.0 <= float(v[0]) < float(v[1]) <= 1.0):
+        raise ValueError(
+            f"{path}: [aircraft] cg_range_mac: give [forward, aft] in MAC fractions, "
+            f"0 <= forward < aft <= 1; given {v!r}"
+        )
+    return float(v[0]), float(v[1])
+
+
+def read_metadata(name: str, path: Path, source: str) -> AircraftType:
+    """A type's metadata file read (source: "project" or "jsbsim"); ValueError naming any
+    table or key the stand does not read."""
     d = tomllib.loads(path.read_text(encoding="utf-8"))
+    _check_keys(d, path)
     a, fl, geo, sp = d["aircraft"], d["flaps"], d["geometry"], d["speeds"]
     st = d.get("stand", {})
     return AircraftType(
@@ -186,6 +256,7 @@ def _from_toml(name: str, path: Path, source: str) -> AircraftType:
         vmcg_mps=float(sp["vmcg_mps"]),
         vmca_mps=float(sp["vmca_mps"]),
         notes=str(a.get("notes", "")),
+        cg_range_mac=_cg_range(a.get("cg_range_mac", [0.10, 0.50]), path),
         payload_x_m=(float(st["payload_x_m"][0]), float(st["payload_x_m"][1]))
         if "payload_x_m" in st
         else None,
@@ -208,7 +279,12 @@ def _from_toml(name: str, path: Path, source: str) -> AircraftType:
         published=_published(d.get("published")),
         refused=d.get("refused", {}).get("reason"),
         adapted=tuple(str(x) for x in st.get("adapted", [])),
-        extra=d,
+        inputs={str(k): str(v) for k, v in st.get("inputs", {}).items()},
+        properties={str(k): float(v) for k, v in st.get("properties", {}).items()},
+        omit_systems=tuple(str(x) for x in st.get("omit_systems", [])),
+        omit_fcs_inputs=tuple((str(c), str(i)) for c, i in st.get("omit_fcs_inputs", [])),
+        rudder_correction_cn=float(st.get("rudder_correction_cn", 0.0)),
+        engine_rundown_in_model=bool(st.get("engine_rundown_in_model", False)),
     )
 
 
@@ -218,11 +294,11 @@ def _catalog() -> dict[str, AircraftType]:
     for meta in sorted(AIRCRAFT_DIR.glob("*/stand.toml")):
         name = meta.parent.name
         if (meta.parent / f"{name}.xml").exists():
-            out[name] = _from_toml(name, meta, "project")
+            out[name] = read_metadata(name, meta, "project")
     for meta in sorted(BUNDLED_META_DIR.glob("*.toml")):
         name = meta.stem
         if (JSBSIM_ROOT / "aircraft" / name / f"{name}.xml").exists():
-            out[name] = _from_toml(name, meta, "jsbsim")
+            out[name] = read_metadata(name, meta, "jsbsim")
     return out
 
 

@@ -82,6 +82,14 @@ class State:
     ok: bool
 
 
+class CgUnreachableError(ValueError):
+    """The payload stations cannot put the CG there with this fuel load."""
+
+    def __init__(self, range_mac: tuple[float, float]) -> None:
+        super().__init__(f"CG reachable from {range_mac[0]:.3f} to {range_mac[1]:.3f} MAC")
+        self.range_mac = range_mac  # (forward, aft) reachable, MAC fractions
+
+
 class FlightModel:
     """One JSBSim aircraft on a runway, with SI accessors and command setters."""
 
@@ -107,10 +115,9 @@ class FlightModel:
         # (a FlightGear-style control its FCS reads, e.g. /controls/flight/flaps-cond):
         # [stand.inputs] maps the stand's property to the file's ("{i}": engine index), and
         # [stand.properties] sets constant inputs (a rating selector) before anything runs
-        stand_meta = at.extra.get("stand", {})
-        self._inputs = {str(k): str(v) for k, v in stand_meta.get("inputs", {}).items()}
-        for name, value in stand_meta.get("properties", {}).items():
-            p(str(name)).set_double_value(float(value))
+        self._inputs = dict(at.inputs)
+        for name, value in at.properties.items():
+            p(name).set_double_value(value)
         self._in = {
             k: p(k)
             for k in (
@@ -229,12 +236,21 @@ class FlightModel:
         fuel0 = at.fuel_kg if fuel_kg is None else fuel_kg
         tries = [fuel0] if fuel_kg is not None else [fuel0, 0.5 * fuel0, 1000.0, 500.0]
         err: ValueError | None = None
+        reach: list[tuple[float, float]] = []  # the CG range of each fuel load tried, MAC
         for fuel in tries:
             try:
                 self._load(gross_kg, cg_mac, fuel)
                 return
+            except CgUnreachableError as exc:
+                reach.append(exc.range_mac)
             except ValueError as exc:
                 err = err or exc
+        if reach:  # the widest the load sheet reaches at this mass, any fuel load it tried
+            lo, hi = min(r[0] for r in reach), max(r[1] for r in reach)
+            raise ValueError(
+                f"mass.cg_mac {cg_mac:.3f} not reachable at {gross_kg:.0f} kg with this "
+                f"loading; allowed: {lo:.3f} to {hi:.3f}"
+            )
         assert err is not None
         raise err
 
@@ -271,9 +287,8 @@ class FlightModel:
         if wp > 0 and (w_a < -1e-6 or w_f < -1e-6):
             lo = (w0_kg * x0_m + wp * xf) / gross_kg
             hi = (w0_kg * x0_m + wp * xa) / gross_kg
-            raise ValueError(
-                f"mass.cg_mac {cg_mac:.3f} not reachable at {gross_kg:.0f} kg with this loading; "
-                f"allowed: {(lo - at.lemac_x_m) / at.mac_m:.3f} to {(hi - at.lemac_x_m) / at.mac_m:.3f}"
+            raise CgUnreachableError(
+                ((lo - at.lemac_x_m) / at.mac_m, (hi - at.lemac_x_m) / at.mac_m)
             )
         fdm[f"inertia/pointmass-weight-lbs[{i_f}]"] = max(w_f, 0.0) / LB_KG
         fdm[f"inertia/pointmass-weight-lbs[{i_a}]"] = max(w_a, 0.0) / LB_KG

@@ -279,7 +279,7 @@ class TakeoffSim:
         # deceleration rate (JSBSim turbine dynamics, lever to idle), then flames out and
         # windmills. JSBSim's cutoff alone would drop the thrust to zero in one step.
         self.pilot.fail_engine(idx)
-        if self.at.extra.get("stand", {}).get("engine_rundown_in_model", False):
+        if self.at.engine_rundown_in_model:
             self.model.set_engine_running(idx, False)  # the file models the run-down
         else:
             self._spooldown = idx

@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import least_squares
 
-from dynamics.scenario import NEUTRAL_COEFFICIENTS, Coefficients
+from dynamics.prediction_settings import NEUTRAL_COEFFICIENTS, Coefficients
 from dynamics.scenario_fields import bounds
 from predictors.correction import Constants, Samples, corrected_distances
 from predictors.monitor import MonitorConfig, judge_samples

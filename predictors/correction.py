@@ -36,7 +36,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dynamics.energy_height import energy_height_m, required_energy_m
-from dynamics.scenario import CORRECTIONS, NEUTRAL_COEFFICIENTS
+from dynamics.prediction_settings import CORRECTIONS, NEUTRAL_COEFFICIENTS
 from dynamics.units import G0_MPS2
 from predictors.energy import NX_EPS, ground_path_to_energy_m, kinematic_ground_distance_m
 

@@ -390,8 +390,13 @@ class Monitor:
                         e_cross[i] = energy_height_m(0.0, across)
             # a loss of thrust is looked for on the wheels once the speed along the track in
             # the mean air is valid (slower, in a crosswind, n_x per metre of track is
-            # ill-conditioned)
-            watch = bool(on_ground[i] > 0.5) and speed >= AIR_DATA_VALID_MPS
+            # ill-conditioned), and until the airspeed reaches VR: from there the rotation's
+            # drag drops n_x as fast as a failed engine would
+            watch = (
+                bool(on_ground[i] > 0.5)
+                and speed >= AIR_DATA_VALID_MPS
+                and float(v_tas_mps[i]) < self.c.vr_tas_mps
+            )
             nx_f[i] = self.filter.update(t, nx, watch)
             lost[i] = 1.0 if self.filter.tracking else 0.0
             if self.t_thrust_set_s is not None and t >= self.t_thrust_set_s - 1e-9:

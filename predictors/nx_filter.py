@@ -19,7 +19,7 @@ FAST_TAU_S = 0.25
 """The n_x filter's fast companion, s (NxFilter)."""
 DROP_G = 0.02
 """A fall of the fast companion this much below the slow filter, while watched (on the wheels,
-once the speed along the track in the mean air is valid), is a loss of thrust, g."""
+once the speed along the track in the mean air is valid, below VR), is a loss of thrust, g."""
 TRACK_S = 3.0
 """After a loss of thrust the filtered n_x is the measured one itself this long, s: a failed
 engine's thrust runs down over 2-3 s, and the energy call waits on any filter otherwise.

@@ -10,7 +10,8 @@ from typing import Any
 
 import numpy as np
 
-from dynamics.scenario import CORRECTIONS, NEUTRAL_COEFFICIENTS, Scenario
+from dynamics.prediction_settings import CORRECTIONS, NEUTRAL_COEFFICIENTS
+from dynamics.scenario import Scenario
 from dynamics.scenario_input import derive
 from predictors.calibration import GUST_NAMES, CalibrationRun, fit, fit_gust_loss, tvv_error_m
 from predictors.statistics import moments

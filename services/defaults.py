@@ -2,7 +2,11 @@
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
+import os
 import tomllib
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -54,13 +58,27 @@ def energy_defaults(aircraft: str, style: str, path: Path = DEFAULTS_PATH) -> di
     return out
 
 
+@contextlib.contextmanager
+def _exclusive(path: Path) -> Iterator[None]:
+    """Hold an exclusive lock on the defaults file's folder while one writer reads, changes
+    and rewrites the file (a calibrate and a tune-energy writing at once lose neither's
+    tables; the file itself is replaced on write, so the lock is on its folder)."""
+    fd = os.open(path.parent, os.O_RDONLY)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(fd)  # releases the lock
+
+
 def write_energy_defaults(
     aircraft: str, style: str, gains: dict[str, float], note: str, path: Path = DEFAULTS_PATH
 ) -> None:
     """Store tuned energy control gains for an aircraft and procedure (atomic, others kept)."""
-    data = load_defaults(path)
-    data.setdefault("energy", {}).setdefault(aircraft, {})[style] = {**gains, "note": note}
-    _write(data, path)
+    with _exclusive(path):
+        data = load_defaults(path)
+        data.setdefault("energy", {}).setdefault(aircraft, {})[style] = {**gains, "note": note}
+        _write(data, path)
 
 
 def _toml_value(v: Any) -> str:
@@ -82,11 +100,12 @@ def write_prediction_defaults(
     path: Path = DEFAULTS_PATH,
 ) -> None:
     """Store a calibrated correction for an aircraft and procedure (atomic rewrite, other tables kept)."""
-    data = load_defaults(path)
-    pred = data.setdefault("prediction", {})
-    ac = pred.setdefault(aircraft, {})
-    ac[style] = {"correction": correction, "coefficients": dict(coefficients), "note": note}
-    _write(data, path)
+    with _exclusive(path):
+        data = load_defaults(path)
+        pred = data.setdefault("prediction", {})
+        ac = pred.setdefault(aircraft, {})
+        ac[style] = {"correction": correction, "coefficients": dict(coefficients), "note": note}
+        _write(data, path)
 
 
 def _write(data: dict[str, Any], path: Path) -> None:

@@ -8,8 +8,8 @@ Cost of a set of gains on one takeoff (documented; smaller is better), each term
   + 100 if the pitch command sat on its limit (pitch or angle of attack) for more than 2 s
   + 100 for a tail strike, + 1000 for an obstacle strike or any outcome but "cleared".
 A set's cost is the mean over its takeoffs. The search (scipy.optimize.minimize, Nelder-Mead
-on the logarithms of the gains) runs over the tuning scenarios; the result is then scored,
-beside the present defaults, on held-out scenarios.
+on the logarithms of the gains, inside each gain's scenario bounds) runs over the tuning
+scenarios; the result is then scored, beside the present defaults, on held-out scenarios.
 """
 
 from __future__ import annotations
@@ -19,10 +19,11 @@ from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
 import numpy as np
-from scipy.optimize import minimize
+from scipy.optimize import Bounds, minimize
 
 from dynamics.energy_control import EnergyGains, transient_metrics
 from dynamics.scenario import Scenario
+from dynamics.scenario_fields import bounds
 from dynamics.scenario_input import derive
 from dynamics.units import KT_MPS
 from services.takeoff_run import effective_scenario, run_scenario
@@ -124,20 +125,28 @@ def tune(tune_scs: list[Scenario], hold_scs: list[Scenario], max_evals: int = 60
     """Search the gains over the tuning scenarios; score optimum and present defaults on both sets."""
     start = present_gains(tune_scs[0])
     names = list(TUNED)
-    x0 = np.log([start[n] for n in names])
+    # the search stays inside each gain's scenario bounds (a gain beyond them is refused)
+    box = [bounds(f"energy_control.{n}") for n in names]
+    lb = [math.log(lo) if lo > 0.0 else -np.inf for lo, _ in box]
+    ub = [math.log(hi) for _, hi in box]
+    x0 = np.clip(np.log([start[n] for n in names]), lb, ub)
     with ProcessPoolExecutor() as ex:
 
         def f(xv: np.ndarray) -> float:
-            g = {n: float(math.exp(v)) for n, v in zip(names, xv, strict=True)}
+            g = {n: min(math.exp(v), hi) for n, v, (_, hi) in zip(names, xv, box, strict=True)}
             return _set_cost(tune_scs, g, ex)
 
         res = minimize(
             f,
             x0,
             method="Nelder-Mead",
+            bounds=Bounds(lb, ub),
             options={"maxfev": max_evals, "xatol": 0.02, "fatol": 0.01, "initial_simplex": None},
         )
-        best = {n: round(float(math.exp(v)), 5) for n, v in zip(names, res.x, strict=True)}
+        best = {
+            n: min(round(float(math.exp(v)), 5), hi)
+            for n, v, (_, hi) in zip(names, res.x, box, strict=True)
+        }
         out = {
             "optimum": best,
             "defaults": start,

@@ -46,6 +46,13 @@ HELD_HOT_HIGH_WIND: tuple[dict[str, Any], ...] = (
 a crosswind)."""
 
 
+def cg_ends_mac(at: AircraftType) -> tuple[float, float]:
+    """The held-out CGs of a type: its takeoff CG range's forward and aft ends, pulled in by
+    0.01 MAC (whole 0.01), MAC fractions."""
+    lo, hi = at.cg_range_mac
+    return round(lo + 0.01, 2), round(hi - 0.01, 2)
+
+
 def type_mass_kg(at: AircraftType, fraction: float) -> float:
     """A mass at a fraction of the type's takeoff range [lightest, MTOW], kg (whole 100 kg)."""
     m = at.min_takeoff_mass_kg + fraction * (at.mtow_kg - at.min_takeoff_mass_kg)
@@ -146,6 +153,26 @@ def held_out_envelope(name: str) -> list[Scenario]:
                     dict(HELD_HOT_HIGH_WIND[i % len(HELD_HOT_HIGH_WIND)]),
                 ),
                 f"env{i}",
+            )
+            for i, f in enumerate(HELD_MASS_FRACTIONS)
+            for style in STYLES
+        ]
+    )
+
+
+def held_out_cg(name: str) -> list[Scenario]:
+    """Held-out cases at the ends of the type's CG range (the fitting set flies 0.30): the
+    held-out masses at the forward, aft, forward end in turn, both procedures, calm sea level."""
+    at = aircraft_type(name)
+    ends = cg_ends_mac(at)
+    return _sized(
+        [
+            (
+                derive(
+                    base_scenario(name, type_mass_kg(at, f), style),
+                    {"mass.cg_mac": ends[i % 2]},
+                ),
+                f"cg{i}",
             )
             for i, f in enumerate(HELD_MASS_FRACTIONS)
             for style in STYLES

@@ -15,15 +15,17 @@ import pytest
 
 from dynamics.aircraft_files import aircraft_xml_path
 from dynamics.catalog import (
+    BUNDLED_META_DIR,
     CLIMB_GRADIENT_MIN,
     AircraftRefusedError,
     aircraft_type,
     known_aircraft,
+    read_metadata,
     refused_aircraft,
 )
 from dynamics.model import FlightModel
 from dynamics.scenario import Scenario
-from dynamics.scenario_input import derive
+from dynamics.scenario_input import ScenarioError, derive, scenario_from_dict
 from dynamics.speeds import clmax
 from dynamics.units import IN_M
 from services.aircraft_check import SPEED_TOLERANCE, speed_rows
@@ -31,7 +33,9 @@ from services.takeoff_run import run_scenario
 from services.type_envelope import (
     FIT_MASS_FRACTIONS,
     HELD_MASS_FRACTIONS,
+    cg_ends_mac,
     held_out_calm,
+    held_out_cg,
     held_out_envelope,
 )
 from ui.fields import panel_fields
@@ -39,7 +43,7 @@ from ui.readout import after_run_html
 
 ROOT = Path(__file__).resolve().parent.parent
 TYPES = known_aircraft()
-CHECKED = [n for n in TYPES if aircraft_type(n).speeds_status == "speeds checked"]
+CHECKED = [n for n in TYPES if aircraft_type(n).speeds_status != "flies, speeds unchecked"]
 UNCHECKED = [n for n in TYPES if n not in CHECKED]
 BUNDLED = [n for n in TYPES if aircraft_type(n).source == "jsbsim"]
 CALM_BOUND_M = 10.0
@@ -156,6 +160,20 @@ def test_a_refused_type_is_refused_by_name_with_its_reason() -> None:
     assert p.returncode == 2 and reason[:40] in p.stderr
 
 
+def test_a_misspelt_metadata_key_is_refused_by_name(tmp_path: Path) -> None:
+    """A metadata file with a key the stand does not read is an error naming the table, the
+    key and the allowed ones, not a setting silently left at its default."""
+    text = (BUNDLED_META_DIR / "A320.toml").read_text(encoding="utf-8")
+    assert read_metadata("A320", BUNDLED_META_DIR / "A320.toml", "jsbsim").omit_fcs_inputs
+    bad = tmp_path / "A320.toml"
+    bad.write_text(text.replace("omit_fcs_inputs", "omit_fcs_input", 1), encoding="utf-8")
+    with pytest.raises(ValueError, match=r"\[stand\] omit_fcs_input: not a key.*omit_fcs_inputs"):
+        read_metadata("A320", bad, "jsbsim")
+    bad.write_text(text + "\n[stands]\nx = 1\n", encoding="utf-8")
+    with pytest.raises(ValueError, match=r"\[stands\]: not a metadata table"):
+        read_metadata("A320", bad, "jsbsim")
+
+
 def test_aircraft_check_prints_the_speeds_against_the_table() -> None:
     """`aircraft check NAME --speeds-only`: one row per mass and flap with the published V2
     and the error; exit 0 within 5 %; an unknown type exits 2 naming the allowed ones."""
@@ -200,33 +218,39 @@ def test_the_monitor_is_fitted_per_type_held_out_calm(name: str) -> None:
     assert max(abs(e) for e in errs.values()) <= CALM_BOUND_M, errs
 
 
-ENVELOPE_MISSES = {
-    "A320": "a known miss (issue 16's note): at 74 t in a 10 m/s crosswind on its 4650 m "
-    "runway the comfortable procedure takes 0.75 thrust, the takeoff becomes possible only "
-    "during the rotation (true point 1428 m: past VR at 1266 m, 84 m before lift-off), the "
-    "call's persistence cannot elapse on the wheels and it comes in the air: +725 m",
-}
-"""Types whose held-out envelope case misses the bound, with the measured reason: strict
-xfail, so that the test fails the day the miss is mended and this entry must go."""
-
-
-@pytest.mark.parametrize(
-    "name",
-    [
-        pytest.param(n, marks=pytest.mark.xfail(strict=True, reason=ENVELOPE_MISSES[n]))
-        if n in ENVELOPE_MISSES
-        else n
-        for n in TYPES
-    ],
-)
-def test_the_monitor_holds_hot_and_high_and_in_wind(name: str) -> None:
+@pytest.mark.parametrize("name", TYPES)
+def test_the_monitor_holds_in_wind_and_hot_and_high(name: str) -> None:
     """The same held out at 1500 m ISA+25, in an 8 m/s headwind and a 10 m/s crosswind:
-    max |error| <= 15 m."""
+    max |error| <= 15 m. (The A320's comfortable takeoff at 74 t in the crosswind becomes
+    possible only during the rotation: it holds since the monitor stopped reading the
+    rotation's fall of n_x as a failed engine.)"""
     cases = held_out_envelope(name)
     assert len(cases) >= 4
     errs = _held_out_errors(cases)
     assert len(errs) >= 2, errs
     assert max(abs(e) for e in errs.values()) <= ENVELOPE_BOUND_M, errs
+
+
+@pytest.mark.parametrize("name", TYPES)
+def test_the_monitor_holds_at_the_ends_of_the_cg_range(name: str) -> None:
+    """Held out at the forward and aft ends of the type's CG range (fitted at 0.30 MAC), calm
+    sea level, the held-out masses x both procedures: max |error| <= 15 m (the envelope's
+    bound: an off-nominal loading the fit never saw)."""
+    cases = held_out_cg(name)
+    at = aircraft_type(name)
+    assert {c.mass.cg_mac for c in cases} == set(cg_ends_mac(at))
+    errs = _held_out_errors(cases)
+    assert len(errs) >= 2, errs
+    assert max(abs(e) for e in errs.values()) <= ENVELOPE_BOUND_M, errs
+
+
+def test_a_cg_outside_the_type_range_is_refused_naming_it() -> None:
+    """A scenario's CG outside its type's range is refused, naming the field and the range."""
+    lo, hi = aircraft_type("737").cg_range_mac
+    with pytest.raises(
+        ScenarioError, match=rf"mass.cg_mac: outside the 737 range.*{lo:.2f} to {hi:.2f} MAC"
+    ):
+        scenario_from_dict({"aircraft": "737", "mass": {"gross_kg": 60000.0, "cg_mac": hi + 0.05}})
 
 
 LIGHT_TURBULENCE_SIGMA_BOUND_M = 25.0 * 1.2

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import functools
 import math
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
@@ -27,6 +28,7 @@ from predictors.energy import (
 )
 from predictors.monitor import AirMotion, Monitor, MonitorConfig, predict_series
 from predictors.truth import energy_point_m
+from services.defaults import load_defaults, write_energy_defaults
 from services.table1 import table1
 from services.takeoff_run import RunResult, event_times_s, run_scenario
 
@@ -135,6 +137,24 @@ def test_monitor_raw_equals_the_formula_on_constant_nx() -> None:
     before = ser["h_cg_m"] < C.h_obs_m
     assert np.max(np.abs(pred.x_dp_raw_m[before] - (x_e - C.l_obs_m))) < 1e-6
     assert pred.x_tvv_m == pytest.approx(x_e - C.l_obs_m, abs=1e-6)
+
+
+@pytest.mark.parametrize(("v_drop_mps", "seen"), [(50.0, True), (66.0, False)])
+def test_a_fall_of_nx_on_the_wheels_is_a_lost_engine_below_vr_only(
+    v_drop_mps: float, seen: bool
+) -> None:
+    """A 0.1 g fall of n_x on the wheels is a loss of thrust below VR (the filter then tracks
+    the measured n_x); from VR on it is what the rotation's drag does, and the filter is
+    left alone (an A320 whose takeoff becomes possible only in its rotation was called
+    725 m late in the air when it was not)."""
+    ser = synthetic(0.2, 0.0)
+    nx = np.where(ser["tas_mps"] >= v_drop_mps, 0.1, 0.2)
+    pred = predict_series(C, ser, nx, 0.0, MonitorConfig("raw", {}, 1.0, 0.5))
+    lost = pred.samples.thrust_lost
+    assert lost is not None
+    assert bool(np.any(lost > 0.5)) is seen
+    on_wheels_after = (ser["tas_mps"] >= v_drop_mps) & (ser["wow_main"] > 0.5)
+    assert np.count_nonzero(on_wheels_after) >= 3  # the fall is on the wheels in both cases
 
 
 # --- degenerate cases ----------------------------------------------------------------------------------
@@ -418,6 +438,26 @@ def test_defaults_file_round_trip_and_scenario_override(tmp_path: Path) -> None:
     assert monitor_config(sc).correction == "raw"
     sc2 = derive(Scenario(), {"prediction.coefficients": {"delta": 0.01}})
     assert monitor_config(sc2).coefficients["delta"] == 0.01
+
+
+def _write_tables(args: tuple[str, int]) -> None:
+    path, k = args
+    for i in range(15):
+        write_energy_defaults(f"type{k}", f"style{i}", {"kh": 0.1 + i}, "test", Path(path))
+
+
+def test_two_writers_of_the_defaults_file_lose_nothing(tmp_path: Path) -> None:
+    """A calibrate and a tune-energy writing the defaults file at once: every table either
+    wrote is in it afterwards (each read-change-rewrite holds the folder's lock)."""
+    f = tmp_path / "defaults.toml"
+    f.write_text("[other]\nkeep = 1.0\n")
+    with ProcessPoolExecutor(4) as ex:
+        list(ex.map(_write_tables, [(str(f), k) for k in range(4)]))
+    energy = load_defaults(f)["energy"]
+    assert {(t, s) for t in energy for s in energy[t]} == {
+        (f"type{k}", f"style{i}") for k in range(4) for i in range(15)
+    }
+    assert load_defaults(f)["other"] == {"keep": 1.0}
 
 
 def test_no_advisory_at_v1_when_v1_is_never_reached() -> None:

@@ -171,8 +171,10 @@ def test_a_run_that_cannot_start_is_a_message() -> None:
     """A CG the load sheet cannot reach: the session says why and stays ready."""
     s = StandSession(Scenario())
     try:
-        bad = derive(Scenario(), {"mass.cg_mac": 0.12, "mass.gross_kg": 62000.0})
-        with pytest.raises(RuntimeError, match=r"could not start.*allowed: 0\.297 to 0\.338"):
+        # inside the type's CG range, outside what the load sheet reaches at 62 t with any
+        # fuel load it tries (the message gives the widest)
+        bad = derive(Scenario(), {"mass.cg_mac": 0.205, "mass.gross_kg": 62000.0})
+        with pytest.raises(RuntimeError, match=r"could not start.*allowed: 0\.217 to 0\.435"):
             s.start(bad)
         assert s.state == "ready" and s.run is None
     finally:

@@ -20,7 +20,8 @@ from typing import Any
 import viser
 
 from dynamics.catalog import known_aircraft
-from dynamics.scenario import NEUTRAL_COEFFICIENTS, Scenario
+from dynamics.prediction_settings import NEUTRAL_COEFFICIENTS
+from dynamics.scenario import Scenario
 from dynamics.scenario_input import set_dotted
 from services.auth import AccessPolicy, load_operator_token
 from services.coefficient_search import fit_correction, search_energy_gains
