@@ -111,10 +111,12 @@ def cmd_campaign_stats(args: argparse.Namespace) -> int:
             print("    (fewer than 4 scored trials: the moments and intervals are not defined)")
         se = out["kurtosis_se_normal"]
         if se is not None and math.isfinite(se):
-            differs = "differs" if out["kurtosis_differs_from_normal"] else "does not differ"
+            differs = out["kurtosis_differs_from_normal"]
             print(
-                f"  this campaign's excess kurtosis {differs} from a normal sample's "
-                f"(its standard error {se:.3f} at {out['scored']} trials)"
+                f"  this campaign's excess kurtosis "
+                f"{'differs from' if differs else 'is not distinguishable from'} a normal "
+                f"distribution's 0 (its 95 % interval {'excludes' if differs else 'includes'} 0; "
+                f"a normal sample's standard error {se:.3f} at {out['scored']} trials)"
             )
         z = out["zones"]
         if z:

@@ -4,7 +4,7 @@ function and the paper's 5-zone histogram. Pure functions of a sample (units as 
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -75,11 +75,68 @@ def skewness_standard_error(n: int) -> float:
     return math.sqrt(6.0 * n * (n - 1) / ((n - 2) * (n + 1) * (n + 3)))
 
 
-def histogram(x: Arr, bins: int = 30) -> dict[str, list[float]]:
-    """The probability density as a histogram: bin edges and density (integrates to 1)."""
+MAX_BINS = 200
+"""Most histogram bins drawn (a far outlier would otherwise make thousands of empty ones)."""
+
+
+def histogram_edges(x: Arr) -> tuple[list[float], str]:
+    """Bin edges (units of x) by the Freedman-Diaconis rule, width 2 IQR n^(-1/3) narrowed to a
+    whole number of bins over the sample's range (Sturges, ceil(log2 n) + 1 bins, when the IQR is
+    0), and the rule as words."""
     x = np.asarray(x, dtype=float)
-    dens, edges = np.histogram(x, bins=bins, density=True)
-    return {"edges": edges.tolist(), "density": dens.tolist()}
+    n = len(x)
+    if n == 0:
+        return [], "no values"
+    lo, hi = float(x.min()), float(x.max())
+    if hi == lo:  # one bin 1 wide around the value, as numpy draws it
+        return [lo - 0.5, hi + 0.5], "one value: one bin"
+    q25, q75 = np.percentile(x, [25.0, 75.0])
+    iqr = float(q75 - q25)
+    if iqr > 0.0:
+        width = 2.0 * iqr * n ** (-1.0 / 3.0)
+        bins = max(1, math.ceil((hi - lo) / width))
+        rule = "Freedman–Diaconis (width 2 IQR n^(-1/3))"
+    else:
+        bins = math.ceil(math.log2(n)) + 1
+        rule = "Sturges (ceil(log2 n) + 1 bins; the IQR is 0)"
+    if bins > MAX_BINS:
+        bins = MAX_BINS
+        rule += f", capped at {MAX_BINS} bins"
+    return np.linspace(lo, hi, bins + 1).tolist(), rule
+
+
+def histogram(x: Arr) -> dict[str, Any]:
+    """The probability density as a histogram (integrates to 1): bin edges (units of x) by
+    `histogram_edges`, density (1/units of x), the bin width and the rule as words."""
+    x = np.asarray(x, dtype=float)
+    edges, rule = histogram_edges(x)
+    if not edges:
+        return {"edges": [], "density": [], "bin_width": math.nan, "rule": rule}
+    dens, _ = np.histogram(x, bins=np.asarray(edges), density=True)
+    return {
+        "edges": edges,
+        "density": dens.tolist(),
+        "bin_width": (edges[-1] - edges[0]) / (len(edges) - 1),
+        "rule": rule,
+    }
+
+
+Verdict = Literal["above", "below", "includes", "undefined"]
+"""Where a confidence interval lies against a reference value."""
+
+
+def interval_verdict(
+    ci_low: float | None, ci_high: float | None, reference: float = 0.0
+) -> Verdict:
+    """Whether the interval [ci_low, ci_high] lies wholly above or below the reference (same
+    units), includes it, or is undefined (a bound missing or not finite)."""
+    if ci_low is None or ci_high is None or not (math.isfinite(ci_low) and math.isfinite(ci_high)):
+        return "undefined"
+    if ci_low > reference:
+        return "above"
+    if ci_high < reference:
+        return "below"
+    return "includes"
 
 
 def kde(x: Arr, points: int = 200) -> dict[str, list[float]]:
@@ -129,6 +186,10 @@ def zone_histogram(x: Arr, inner_sigma: float = 1.0, outer_sigma: float = 2.0) -
     }
 
 
+REFERENCE_ZERO = ("mean", "skewness", "kurtosis")
+"""The moments judged against 0: no bias, a symmetric and a normal distribution's excess kurtosis."""
+
+
 def describe(
     x: Arr, boot: int = 2000, seed: int = 0, zones: tuple[float, float] = (1.0, 2.0)
 ) -> dict[str, Any]:
@@ -142,8 +203,11 @@ def describe(
         **b,
         "skewness_se_normal": skewness_standard_error(n),
         "kurtosis_se_normal": kurtosis_standard_error(n),
-        "histogram": histogram(x) if n else {"edges": [], "density": []},
+        "histogram": histogram(x),
         "kde": kde(x),
         "cdf": ecdf(x),
         "zones": zone_histogram(x, *zones) if n > 1 else None,
+        "verdicts": {
+            k: interval_verdict(b[k]["ci_low"], b[k]["ci_high"], 0.0) for k in REFERENCE_ZERO
+        },
     }

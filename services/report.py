@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import html
 import json
+import math
 from pathlib import Path
 from typing import Any
 
@@ -45,8 +46,17 @@ def report_html(db: ResultsDB, camp: Campaign, summary: dict[str, Any]) -> str:
     )
     h = summary["histogram"]
     if h["edges"]:
-        centres = [(a + b) / 2 for a, b in zip(h["edges"][:-1], h["edges"][1:], strict=True)]
-        fig.add_trace(go.Bar(x=centres, y=h["density"], name="histogram"), row=1, col=1)
+        pairs = list(zip(h["edges"][:-1], h["edges"][1:], strict=True))
+        fig.add_trace(
+            go.Bar(
+                x=[(a + b) / 2 for a, b in pairs],
+                y=h["density"],
+                width=[b - a for a, b in pairs],
+                name="histogram",
+            ),
+            row=1,
+            col=1,
+        )
     if summary["kde"]["x"]:
         fig.add_trace(
             go.Scatter(x=summary["kde"]["x"], y=summary["kde"]["density"], name="kernel estimate"),
@@ -68,7 +78,12 @@ def report_html(db: ResultsDB, camp: Campaign, summary: dict[str, Any]) -> str:
         row=2,
         col=2,
     )
-    fig.update_xaxes(title_text="error, m", row=1, col=1)
+    bins = (
+        f" ({len(h['edges']) - 1} bins of {h['bin_width']:.3g} m, {h['rule']})"
+        if h["edges"]
+        else ""
+    )
+    fig.update_xaxes(title_text=f"error, m{bins}", row=1, col=1)
     fig.update_xaxes(title_text="error, m", row=1, col=2)
     fig.update_xaxes(title_text="mass, t", row=2, col=2)
     fig.update_yaxes(title_text="error, m", row=2, col=2)
@@ -76,7 +91,8 @@ def report_html(db: ResultsDB, camp: Campaign, summary: dict[str, Any]) -> str:
     moments = [
         (
             k,
-            f"{summary[k]['value']:.3f} (95 % CI {summary[k]['ci_low']:.3f} to {summary[k]['ci_high']:.3f})",
+            f"{_num(summary[k]['value'])} (95 % CI {_num(summary[k]['ci_low'])} to "
+            f"{_num(summary[k]['ci_high'])})",
         )
         for k in ("mean", "std", "skewness", "kurtosis")
     ]
@@ -92,7 +108,7 @@ def report_html(db: ResultsDB, camp: Campaign, summary: dict[str, Any]) -> str:
             "trials stored / scored / failed",
             f"{summary['stored']} / {summary['scored']} / {summary['failed']}",
         ),
-        ("outcomes", str(summary["outcomes"])),
+        ("outcomes", ", ".join(f"{k} {v}" for k, v in sorted(summary["outcomes"].items()))),
     ]
     zones = (
         [
@@ -102,18 +118,67 @@ def report_html(db: ResultsDB, camp: Campaign, summary: dict[str, Any]) -> str:
         if z
         else []
     )
+    verdicts = "".join(f"<li>{html.escape(_verdict(summary, k))}</li>" for k in VERDICTS)
+    zone_bounds = (
+        f"around the mean at ±{z['sigma_bounds'][3]:g} and ±{z['sigma_bounds'][2]:g} "
+        "standard deviations"
+        if z
+        else "none: fewer than 2 scored trials"
+    )
     return (
         "<!doctype html><html><head><meta charset='utf-8'><title>campaign "
         f"{html.escape(camp.id)}</title></head><body style='font-family:sans-serif'>"
         f"<h1>Statistical test of the X_TVV prediction</h1>{_table(prov)}"
         "<h2>Moments of the error (m), bootstrap 95 % intervals</h2>"
-        f"{_table(moments)}<p>Excess kurtosis standard error of a normal sample of this size: "
-        f"{summary['kurtosis_se_normal']:.3f}; differs from normal: "
-        f"{summary['kurtosis_differs_from_normal']}. Paper: {html.escape(summary['paper']['note'])}.</p>"
-        f"<h2>Zones (bounds {z['sigma_bounds'] if z else '-'} standard deviations)</h2>{_table(zones)}"
+        f"{_table(moments)}<ul>{verdicts}</ul><p>Excess kurtosis standard error of a normal "
+        f"sample of this size: {_num(summary['kurtosis_se_normal'])}. "
+        f"Paper: {html.escape(summary['paper']['note'])}.</p>"
+        f"<h2>Zones ({zone_bounds})</h2>{_table(zones)}"
         + fig.to_html(full_html=False, include_plotlyjs=True)
         + "<p>The aircraft is a stand-in model built from public figures, not certified data.</p>"
         "</body></html>"
+    )
+
+
+VERDICTS = {
+    "mean": (
+        "mean error",
+        "biased (beyond the true point)",
+        "biased (short of the true point)",
+        "no bias shown",
+    ),
+    "skewness": (
+        "skewness",
+        "skewed to the right",
+        "skewed to the left",
+        "not distinguishable from symmetric",
+    ),
+    "kurtosis": (
+        "excess kurtosis",
+        "differs from normal (heavier tails)",
+        "differs from normal (lighter tails)",
+        "not distinguishable from normal",
+    ),
+}
+"""Per moment: its name, then the words for an interval above 0, below 0, including 0."""
+
+
+def _num(v: Any) -> str:
+    """A number to 3 decimals, or words when there is none."""
+    return f"{v:.3f}" if isinstance(v, int | float) and math.isfinite(v) else "not defined"
+
+
+def _verdict(summary: dict[str, Any], key: str) -> str:
+    """A moment judged against 0 in words, as its bootstrap 95 % interval says it."""
+    name, above, below, includes = VERDICTS[key]
+    v = summary["verdicts"][key]
+    if v == "undefined":
+        return f"{name}: not judged (too few trials for an interval)"
+    words = {"above": above, "below": below, "includes": includes}[v]
+    m = summary[key]
+    side = "includes" if v == "includes" else "excludes"
+    return (
+        f"{name}: {words}; its 95 % interval {_num(m['ci_low'])} to {_num(m['ci_high'])} {side} 0"
     )
 
 

@@ -217,7 +217,6 @@ def stats_summary(
     for r in rows:
         k = r["outputs"].get("outcome") or r["status"]
         outcomes[k] = outcomes.get(k, 0) + 1
-    k = d["kurtosis"]
     se = d["kurtosis_se_normal"]
     paper_k, se_1000 = 0.241, kurtosis_standard_error(1000)
     paper_differs = abs(paper_k) > 1.96 * se_1000
@@ -249,9 +248,10 @@ def stats_summary(
             "note": f"the paper's excess kurtosis {paper_k} against 1.96 x {se_1000:.3f} "
             f"(a normal sample of 1000): {'differs from' if paper_differs else 'not distinguishable from'} normal",
         },
-        "kurtosis_differs_from_normal": bool(
-            math.isfinite(k["value"]) and math.isfinite(se) and abs(k["value"]) > 1.96 * se
-        ),
+        # verdicts against 0 from the bootstrap 95 % intervals shown beside them (never a test
+        # that could disagree with those intervals)
+        "verdicts": d["verdicts"],
+        "kurtosis_differs_from_normal": d["verdicts"]["kurtosis"] in ("above", "below"),
         "histogram": d["histogram"],
         "kde": d["kde"],
         "cdf": d["cdf"],

@@ -1,8 +1,9 @@
 """The Statistics tab's HTML blocks and plotly figures, built from a campaign's numbers.
 
 Pure builders: the progress of the running campaign, the statistical module's table (moments
-with bootstrap intervals, zones, the kurtosis verdict), a series campaign's claims, and the
-density, distribution-function and 5-zone plots. They take `services.campaign_job.JobStatus`
+with bootstrap intervals, zones, the verdicts of the mean, skewness and kurtosis against 0, each
+the one its interval gives), a series campaign's claims, and the density (bins by the rule the
+summary states), distribution-function and 5-zone plots, their titles below plotly's toolbar. They take `services.campaign_job.JobStatus`
 and `services.stats_campaign.stats_summary` as they are, nothing recomputed; the element ids
 and data attributes are what the browser tests read. The tab itself is ui/stats_panel.py.
 """
@@ -103,14 +104,7 @@ def summary_html(summary: dict[str, Any], partial_note: str = "") -> str:
             f'text-align:right">{_f(m["value"])}{" " + unit if unit else ""}</td>'
             f'<td style="padding-left:6px;color:#555">{_f(m["ci_low"])} to {_f(m["ci_high"])}</td></tr>'
         )
-    differs = summary["kurtosis_differs_from_normal"]
-    se = summary["kurtosis_se_normal"]
-    verdict = (
-        f'<div id="st-kurt-normal" data-differs="{str(bool(differs)).lower()}">Excess kurtosis '
-        f"{'<b>differs</b> from' if differs else 'is <b>not distinguishable</b> from'} a normal "
-        f"distribution (|{_f(summary['kurtosis']['value'])}| against 1.96 × its standard error "
-        f"{_f(se, 3)} for {summary['trials']} normal samples).</div>"
-    )
+    verdict = "".join(verdict_html(summary, key) for key in ("mean", "skewness", "kurtosis"))
     z = summary.get("zones")
     zone_rows = ""
     if z:
@@ -151,6 +145,53 @@ def summary_html(summary: dict[str, Any], partial_note: str = "") -> str:
         f"{''.join(rows)}</table>{verdict}"
         f'<div style="color:#555;font-size:0.9em">Paper: {html.escape(summary["paper"]["note"])}</div>'
         f"{zone_rows}</div>"
+    )
+
+
+VERDICT_WORDS = {
+    "mean": (
+        "Mean error",
+        "<b>biased</b>: the predicted point lies on average beyond the true one",
+        "<b>biased</b>: the predicted point lies on average short of the true one",
+        "<b>no bias</b> shown",
+        " m",
+    ),
+    "skewness": (
+        "Skewness",
+        "<b>skewed</b> to the right (a longer tail beyond the mean)",
+        "<b>skewed</b> to the left (a longer tail short of the mean)",
+        "<b>not distinguishable</b> from a symmetric distribution",
+        "",
+    ),
+    "kurtosis": (
+        "Excess kurtosis",
+        "<b>differs</b> from a normal distribution (heavier tails)",
+        "<b>differs</b> from a normal distribution (lighter tails)",
+        "<b>not distinguishable</b> from a normal distribution",
+        "",
+    ),
+}
+"""Per moment: its name, then the words for an interval above 0, below 0, including 0, unit."""
+
+
+def verdict_html(summary: dict[str, Any], key: str) -> str:
+    """One moment's verdict against 0, in words, as its bootstrap 95 % interval says it."""
+    name, above, below, includes, unit = VERDICT_WORDS[key]
+    m = summary[key]
+    v = summary["verdicts"][key]  # predictors.statistics.interval_verdict of the interval shown
+    if v == "undefined":
+        words, why = "not judged", "too few trials for an interval"
+    else:
+        words = {"above": above, "below": below, "includes": includes}[v]
+        why = (
+            f"its 95 % interval {_f(m['ci_low'])} to {_f(m['ci_high'])}{unit} "
+            f"{'includes' if v == 'includes' else 'excludes'} 0"
+        )
+    eid = "st-kurt-normal" if key == "kurtosis" else f"st-verdict-{key}"
+    differs = "true" if v in ("above", "below") else "false"
+    return (
+        f'<div id="{eid}" data-verdict="{v}" data-differs="{differs}">{name}: {words} '
+        f"({why}).</div>"
     )
 
 
@@ -199,7 +240,10 @@ def density_figure(summary: dict[str, Any]) -> Any:
                 line={"color": "#0d47a1", "width": 2},
             )
         )
-    return _layout(fig, "Probability density of the X_TVV error", "error, m", "density, 1/m")
+    x_title = "error, m"
+    if h["edges"]:
+        x_title += f" · {len(h['edges']) - 1} bins of {h['bin_width']:.3g} m, by {h['rule']}"
+    return _layout(fig, "Probability density of the X_TVV error", x_title, "density, 1/m")
 
 
 def cdf_figure(summary: dict[str, Any]) -> Any:
@@ -232,11 +276,27 @@ def zones_figure(summary: dict[str, Any]) -> Any:
     return _layout(fig, "5-zone histogram", "zone", "trials")
 
 
+PLOT_CONFIG = {"displaylogo": False, "displayModeBar": True}
+"""plotly's options for the tab's plots: the toolbar always shown, above the title."""
+TOP_MARGIN_PX = 78
+"""Room above the plot area: plotly's toolbar (about 30 px) on top, the title below it."""
+
+
 def _layout(fig: Any, title: str, x: str, y: str) -> Any:
+    """The tab's plot style: the title just above the plot area, clear of the toolbar above it."""
     fig.update_layout(
-        title={"text": title, "font": {"size": 13}},
-        margin={"l": 50, "r": 10, "t": 36, "b": 40},
-        height=250,
+        title={
+            "text": title,
+            "font": {"size": 15},
+            "x": 0.0,
+            "xref": "paper",
+            "xanchor": "left",
+            "y": 1.0,
+            "yref": "paper",
+            "yanchor": "bottom",
+            "pad": {"b": 10},
+        },
+        margin={"l": 60, "r": 20, "t": TOP_MARGIN_PX, "b": 56},
         showlegend=False,
         template="plotly_white",
         bargap=0.05,

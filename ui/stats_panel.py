@@ -34,6 +34,7 @@ from services.series_campaign import series_claims, series_table
 from services.stats_campaign import StatsOptions, stats_summary
 from ui.fields import Draft
 from ui.stats_html import (
+    PLOT_CONFIG,
     campaign_label,
     cdf_figure,
     density_figure,
@@ -50,6 +51,16 @@ LIST_EVERY_S = 5.0
 """How often the campaign list is re-read from the database when no campaign runs, s."""
 CHOOSE = "(choose a campaign)"
 SUMMARY_CACHE = 16
+PLOT_ASPECT = 0.28
+"""A plot's height over its width in the plots window (viser draws height = width x aspect)."""
+PLOTS_STYLE = """<style>
+.mantine-Modal-root:has(#st-plots) .mantine-Modal-overlay { background: #fff; opacity: 1; }
+.mantine-Modal-content:has(#st-plots) { flex: 0 0 96vw; max-width: 96vw; }
+</style><div id="st-plots"></div>"""
+"""The plots window over the whole page: 96 % of its width, on an opaque backdrop that hides
+the 3D view (a stale takeoff) while the plots are shown. viser's modal has no size of its own
+to set, so its content is widened by this rule, which applies only to the modal holding
+#st-plots."""
 
 Guard = Callable[[Any, Callable[[Any], None]], None]
 """guard(event, callback): calls callback(event) when the event's browser is the operator."""
@@ -157,6 +168,7 @@ class StatsController:
             cid = self.job.status.campaign_id
         for v in self._views():
             v.follow(cid)
+            v.set_running(True)
         self._push_progress(self.job.status)
         return ""
 
@@ -184,6 +196,7 @@ class StatsController:
                     self._refresh_list()
                 for v in self._views():
                     v.tick()
+                    v.set_running(st.active)
                     self._serve(v, st)
             except Exception as exc:  # shown, never fatal to the stand
                 print(f"stand: statistics error: {type(exc).__name__}: {exc}")
@@ -299,6 +312,10 @@ class StatsView:
         self.zones: tuple[float, float] = (1.0, 2.0)
         self.shown: tuple[Any, ...] | None = None
         self._plots: list[Any] = []
+        self._modal: Any = None  # the plots window while it is open
+        self._summary: dict[str, Any] | None = None  # the summary whose plots are offered
+        self._plots_lock = threading.Lock()
+        self._buttons_lock = threading.Lock()
         self._scenario_text = ""
         g = self.client.gui
         with g.add_folder("New campaign", expand_by_default=True):
@@ -342,7 +359,9 @@ class StatsView:
             self.start_btn = g.add_button(
                 "Start campaign", icon=viser.Icon.CHART_HISTOGRAM, color="green"
             )
-            self.stop_btn = g.add_button("Stop campaign", icon=viser.Icon.PLAYER_STOP)
+            self.stop_btn = g.add_button(
+                "Stop campaign", icon=viser.Icon.PLAYER_STOP, color="red", disabled=True
+            )
             self.msg = g.add_markdown("")
         self.progress = g.add_html(ctrl.progress)
         with g.add_folder("Results", expand_by_default=True):
@@ -351,12 +370,17 @@ class StatsView:
             self.outer = g.add_number("Outer zones from, ± σ", 2.0, step=0.1)
             self.zone_msg = g.add_markdown("", visible=False)
             self.result = g.add_html("")
-            self.plot_folder = g.add_folder("Plots", expand_by_default=True, visible=False)
+            self.plots_btn = g.add_button(
+                "Show plots", icon=viser.Icon.CHART_HISTOGRAM, visible=False
+            )
         self.start_btn.on_click(lambda e: guard(e, self._on_start))
         self.stop_btn.on_click(lambda e: guard(e, self._on_stop))
+        self.plots_btn.on_click(self._on_show_plots)
         self.pick.on_update(self._on_pick)
         self.inner.on_update(self._on_zones)
         self.outer.on_update(self._on_zones)
+        self._editable = False  # the operator's panel (set through the gate below)
+        self._running = ctrl.job.status.active
         self.operator_controls = [
             self.trials,
             self.mass,
@@ -365,9 +389,9 @@ class StatsView:
             self.gust,
             self.seed,
             self.workers,
-            self.start_btn,
-            self.stop_btn,
+            _CampaignButtonsGate(self),
         ]
+        self._apply_buttons()
         st = ctrl.job.status
         if st.campaign_id:
             self.follow(st.campaign_id)
@@ -454,22 +478,100 @@ class StatsView:
     def show_text(self, text: str, key: tuple[Any, ...]) -> None:
         """A campaign without plots (running, a series, a problem)."""
         self.shown = key
-        self.result.content = text
-        self.plot_folder.visible = False
+        with self._plots_lock:
+            self._summary = None
+            self.result.content = text
+            self.plots_btn.visible = False
+            self._close_plots()
 
     def show_summary(self, text: str, summary: dict[str, Any], key: tuple[Any, ...]) -> None:
-        """A statistical campaign's numbers and plots."""
+        """A statistical campaign's numbers, and its plots offered (redrawn if shown)."""
         self.shown = key
-        figs = [density_figure(summary), cdf_figure(summary), zones_figure(summary)]
-        with self.client.atomic():
-            self.result.content = text
-            if not self._plots:  # plotly's script (~3 MB) goes to a browser only when needed
-                with self.plot_folder:
-                    self._plots = [
-                        self.client.gui.add_plotly(f, aspect=1.5, config={"displaylogo": False})
-                        for f in figs
-                    ]
-            else:
-                for h, f in zip(self._plots, figs, strict=True):
-                    h.figure = f
-            self.plot_folder.visible = True
+        with self._plots_lock:
+            self._summary = summary
+            with self.client.atomic():
+                self.result.content = text
+                self.plots_btn.visible = True
+                if self._modal is not None:
+                    for h, f in zip(self._plots, _figures(summary), strict=True):
+                        h.figure = f
+
+    def set_running(self, running: bool) -> None:
+        """The campaign started or ended: Start and Stop follow it."""
+        if running != self._running:
+            self._running = running
+            self._apply_buttons()
+
+    def set_buttons_editable(self, on: bool) -> None:
+        """The operator's panel (on) or a read-only one: Start and Stop follow it too."""
+        self._editable = on
+        self._apply_buttons()
+
+    def _apply_buttons(self) -> None:
+        """Start only when nothing runs, Stop only while a campaign runs; both the operator's."""
+        with self._buttons_lock:  # the role's thread and the controller's both call it
+            start_off = not (self._editable and not self._running)
+            stop_off = not (self._editable and self._running)
+            if self.start_btn.disabled != start_off:
+                self.start_btn.disabled = start_off
+            if self.stop_btn.disabled != stop_off:
+                self.stop_btn.disabled = stop_off
+
+    # --- the plots window ----------------------------------------------------------------------
+    def _on_show_plots(self, e: Any) -> None:
+        with self._plots_lock:
+            s = self._summary
+            if s is None or self._modal is not None:
+                return
+            g = self.client.gui
+            # plotly's script (~3 MB) goes to a browser only when it first shows plots
+            with self.client.atomic(), g.add_modal(_plots_title(s)) as modal:
+                g.add_html(PLOTS_STYLE)
+                close = g.add_button("Close plots", icon=viser.Icon.X)
+                self._plots = [
+                    g.add_plotly(f, aspect=PLOT_ASPECT, config=PLOT_CONFIG) for f in _figures(s)
+                ]
+            self._modal = modal
+        close.on_click(self._on_close_plots)
+
+    def _on_close_plots(self, e: Any) -> None:
+        with self._plots_lock:
+            self._close_plots()
+
+    def _close_plots(self) -> None:
+        """Close the plots window if open (the caller holds the plots lock)."""
+        if self._modal is not None:
+            self._modal.close()
+            self._modal = None
+            self._plots = []
+
+
+class _CampaignButtonsGate:
+    """Start and Stop in the client view's list of operator controls: the view sets `disabled`
+    on each when the browser gains or loses control; here that becomes the tab's own state,
+    which also holds whether a campaign runs."""
+
+    def __init__(self, view: StatsView) -> None:
+        self.view = view
+
+    @property
+    def disabled(self) -> bool:
+        """Whether this browser's panel is read-only."""
+        return not self.view._editable
+
+    @disabled.setter
+    def disabled(self, value: bool) -> None:
+        self.view.set_buttons_editable(not value)
+
+
+def _figures(summary: dict[str, Any]) -> list[Any]:
+    """The tab's three plots of a statistical campaign."""
+    return [density_figure(summary), cdf_figure(summary), zones_figure(summary)]
+
+
+def _plots_title(summary: dict[str, Any]) -> str:
+    """The plots window's title: which campaign, on which scenario, how many trials."""
+    return (
+        f"X_TVV error: campaign {summary['campaign'][:10]} ({summary['scenario']}), "
+        f"{summary['scored']} scored trials"
+    )
