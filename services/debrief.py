@@ -3,12 +3,14 @@
 A pure function of a run's assessed summary and series (`services.takeoff_run.assess`): the rotation
 speed against VR, where the takeoff became possible (the monitor's X_TVV and the true
 decision point), the decision taken (continue or reject) and when, what the advisory said at
-that moment, and the outcome; plus short sentences for the trainee (kt and m; SI inside).
+that moment, and the outcome; plus short sentences for the trainee (`debrief_lines`: kt and m
+by default, a browser's units in the stand; SI inside).
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -177,13 +179,28 @@ def _decision(
     }
 
 
-def _lines(d: dict[str, Any], ev: dict[str, dict[str, Any]]) -> list[str]:
-    """Short sentences for the trainee (kt, m)."""
+def kt_text(v_mps: float) -> str:
+    """A speed in whole knots, from m/s: the debrief's lines by default."""
+    return f"{_kt(v_mps):.0f} kt"
+
+
+def m_text(x_m: float) -> str:
+    """A distance in whole metres: the debrief's lines by default."""
+    return f"{x_m:.0f} m"
+
+
+def debrief_lines(
+    d: dict[str, Any],
+    speed: Callable[[float], str] = kt_text,
+    length: Callable[[float], str] = m_text,
+) -> list[str]:
+    """Short sentences for the trainee from a debrief (`debrief`), speeds (m/s) and
+    distances (m) written by speed and length: kt and m by default, a browser's units there."""
     you = d["manual"]
     lines: list[str] = []
     outcome = d["outcome"]
     lines.append(f"Outcome: {OUTCOME_TEXT.get(str(outcome), str(outcome))}.")
-    if "brake_release" not in ev:
+    if not d["brake_released"]:
         lines.append(
             "The brakes were never released: "
             + ("the throttle never came above 10 %." if you else "the takeoff never started.")
@@ -195,44 +212,44 @@ def _lines(d: dict[str, Any], ev: dict[str, dict[str, Any]]) -> list[str]:
         how = (
             "on speed"
             if r["verdict"] == "on speed"
-            else f"{abs(r['delta_kt']):.0f} kt {r['verdict']}"
+            else f"{speed(abs(r['delta_mps']))} {r['verdict']}"
         )
         lines.append(
-            f"{who} rotated at {_kt(r['cas_mps']):.0f} kt, {how} "
-            f"(VR {_kt(r['vr_mps']):.0f} kt), at {r['x_m']:.0f} m."
+            f"{who} rotated at {speed(r['cas_mps'])}, {how} "
+            f"(VR {speed(r['vr_mps'])}), at {length(r['x_m'])}."
         )
     elif d["decision"]["kind"] != "reject":
         lines.append("No rotation.")
     lo = d["liftoff"]
     if lo["x_m"] is not None:
-        lines.append(f"Lift-off at {lo['x_m']:.0f} m, {_kt(lo['cas_mps']):.0f} kt.")
+        lines.append(f"Lift-off at {length(lo['x_m'])}, {speed(lo['cas_mps'])}.")
     p = d["possible"]
     if p["x_tvv_m"] is None:
         lines.append("The monitor never called the takeoff possible.")
     elif p["possible_from_start"]:
         lines.append("The monitor had the takeoff possible from the start of the roll.")
     else:
-        lines.append(f"The monitor called the takeoff possible at {p['x_tvv_m']:.0f} m.")
+        lines.append(f"The monitor called the takeoff possible at {length(p['x_tvv_m'])}.")
     if p["x_dp_true_m"] is not None:
-        lines.append(f"In truth it became possible at {p['x_dp_true_m']:.0f} m.")
+        lines.append(f"In truth it became possible at {length(p['x_dp_true_m'])}.")
     fail = d["engine_failure"]
     if fail is not None:
         lines.append(
-            f"Engine failure at {_kt(fail['cas_mps']):.0f} kt, at {fail['x_m']:.0f} m, "
+            f"Engine failure at {speed(fail['cas_mps'])}, at {length(fail['x_m'])}, "
             f"t = {fail['t_s']:.1f} s."
         )
     dec = d["decision"]
     if dec["kind"] is not None:
         who = "You" if dec["by"] == "trainee" else "The automation"
         verb = "rejected" if dec["kind"] == "reject" else "continued"
-        v1 = _kt(dec["v1_mps"])
+        v1 = speed(dec["v1_mps"])
         when = (
-            f"at V1 ({v1:.0f} kt)"
+            f"at V1 ({v1})"
             if dec["relative_to_v1"] == "at V1"
-            else f"{abs(dec['delta_v1_kt']):.0f} kt {dec['relative_to_v1']} ({v1:.0f} kt)"
+            else f"{speed(abs(dec['cas_mps'] - dec['v1_mps']))} {dec['relative_to_v1']} ({v1})"
         )
         lines.append(
-            f"{who} {verb} at {_kt(dec['cas_mps']):.0f} kt, {when}, at {dec['x_m']:.0f} m, "
+            f"{who} {verb} at {speed(dec['cas_mps'])}, {when}, at {length(dec['x_m'])}, "
             f"t = {dec['t_s']:.1f} s."
         )
         text = dec["advisory"]["text"]
@@ -243,14 +260,14 @@ def _lines(d: dict[str, Any], ev: dict[str, dict[str, Any]]) -> list[str]:
                 dec["advisory_agrees"], ""
             )
             lines.append(f"At that moment the advisory said {text}{agree}.")
-    stop = ev.get("stopped")
-    if dec["kind"] == "reject" and stop is not None:
-        lines.append(f"Stopped at {float(stop['x_m']):.0f} m.")
+    if dec["kind"] == "reject" and d["stopped_x_m"] is not None:
+        lines.append(f"Stopped at {length(d['stopped_x_m'])}.")
     return lines
 
 
 def debrief(summary: dict[str, Any], series: dict[str, np.ndarray]) -> dict[str, Any]:
-    """Debrief of an assessed run (summary, series of assess): SI values, lines in kt and m."""
+    """Debrief of an assessed run (summary, series of assess): SI values, lines in kt and m
+    (`debrief_lines` writes them in other units)."""
     events = list(summary.get("events") or [])
     ev = _first(events)
     manual = summary.get("pilot_mode") == "manual" or any(
@@ -279,6 +296,8 @@ def debrief(summary: dict[str, Any], series: dict[str, np.ndarray]) -> dict[str,
         },
         "engine_failure": _moment(ev["engine_failure"]) if "engine_failure" in ev else None,
         "decision": _decision(ev, series, v1, rotation, manual),
+        "brake_released": "brake_release" in ev,
+        "stopped_x_m": float(ev["stopped"]["x_m"]) if "stopped" in ev else None,
     }
-    d["lines"] = _lines(d, ev)
+    d["lines"] = debrief_lines(d)
     return d

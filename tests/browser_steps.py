@@ -14,9 +14,9 @@ ARTIFACTS = ROOT / "artifacts" / "browser"
 UI_WAIT_MS = 20_000
 
 
-def open_page(browser: Any, stand: StandServer, height_px: int = 900) -> Page:
+def open_page(browser: Any, stand: StandServer, height_px: int = 900, width_px: int = 1400) -> Page:
     """A new browser window on the stand, once its panel is up."""
-    page = browser.new_context(viewport={"width": 1400, "height": height_px}).new_page()
+    page = browser.new_context(viewport={"width": width_px, "height": height_px}).new_page()
     page.goto(stand.url)
     page.get_by_role("button", name="Start takeoff").wait_for(timeout=UI_WAIT_MS)
     # viser's "software WebGL" notice covers the runway start in screenshots: hide it
@@ -36,6 +36,24 @@ def set_number(page: Page, label: str, value: float) -> None:
     box.fill(str(value))
     box.press("Tab")
     page.wait_for_timeout(200)
+
+
+def type_into(page: Page, label: str, text: str) -> None:
+    """Type text into a box (a number box takes text too) and leave it."""
+    box = page.get_by_label(label, exact=True)
+    box.fill(text)
+    box.press("Tab")
+    page.wait_for_timeout(200)
+
+
+def open_folders(page: Page) -> None:
+    """Expand every collapsed folder of the open tab."""
+    for _ in range(30):
+        closed = page.locator("svg.tabler-icon-chevron-down:visible")
+        if closed.count() == 0:
+            return
+        closed.first.click()
+        page.wait_for_timeout(150)
 
 
 def choose(page: Page, label: str, option: str) -> None:

@@ -139,7 +139,7 @@ def test_bad_value_shows_its_message_and_starts_nothing(browser: Any, stand: Sta
     set_number(page, "Mass, kg", 600000)
     msg = page.get_by_text("mass.gross_kg:")
     expect(msg.first).to_be_visible(timeout=UI_WAIT_MS)
-    expect(msg.first).to_contain_text("allowed: 2000.0 to 500000.0")
+    expect(msg.first).to_contain_text("allowed: the tu204's range, 62000 to 115000 kg")
     shot(page, "6_bad_value")
     tab(page, "Run")
     page.get_by_role("button", name="Start takeoff").click()
@@ -166,8 +166,7 @@ def test_save_load_and_the_saved_file_runs_the_same(
     expect(page.get_by_label("Mass, kg", exact=True)).to_have_value("105000", timeout=UI_WAIT_MS)
     set_number(page, "Obstacle height, m", 60)
     tab(page, "Files")
-    # viser's text box carries no id for its label: find the input in the label's row
-    name_box = page.locator("xpath=//label[normalize-space()='Save as']/following::input[1]")
+    name_box = page.get_by_label("Save as", exact=True)
     name_box.fill("table1_105t_energetic")
     name_box.press("Tab")
     page.wait_for_timeout(200)
@@ -201,7 +200,9 @@ def test_pilot_mode_reject_and_debrief(browser: Any, stand: StandServer) -> None
     page = open_page(browser, stand)
     tab(page, "Pilot")
     page.get_by_role("button", name="Start pilot mode (x1)").click()
-    page.wait_for_timeout(800)
+    # the start sets every throttle to 0 once the run is up: open it after that
+    expect(page.get_by_text("pilot mode: set the throttle")).to_be_attached(timeout=UI_WAIT_MS)
+    page.wait_for_timeout(500)
     slider = page.get_by_role("slider").first
     slider.focus()
     slider.press("End")
@@ -221,8 +222,7 @@ def test_pilot_mode_reject_and_debrief(browser: Any, stand: StandServer) -> None
     assert stand.session.run is not None and stand.session.run.result is not None
     assert stand.session.run.result.summary["outcome"] == "rejected_stopped"
     expect(page.locator("#ro-after")).to_have_attribute("data-outcome", "rejected_stopped")
-    assert stand.debrief_lines, "no debrief"
-    expect(page.get_by_text(stand.debrief_lines[0][:30], exact=False).first).to_be_visible(
-        timeout=UI_WAIT_MS
-    )
+    lines = stand.debrief_lines("si")
+    assert lines, "no debrief"
+    expect(page.get_by_text(lines[0][:30], exact=False).first).to_be_visible(timeout=UI_WAIT_MS)
     shot(page, "7_pilot_debrief")

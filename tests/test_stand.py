@@ -187,7 +187,10 @@ def test_draft_messages_name_the_field_and_the_range() -> None:
     mass.apply(d.data, 600000.0)
     assert not d.validate()
     msgs = d.problems_for(mass)
-    assert msgs and "mass.gross_kg" in msgs[0] and "500000" in msgs[0]
+    assert msgs == ["mass.gross_kg: given 600000.0; allowed: " + mass.range_text(d.data)]
+    assert "62000 to 115000 kg (62\u2013115 t)" in msgs[0] and msgs[0].endswith(
+        mass.hint_text(d.data)
+    )
     assert d.scenario is not None and d.scenario.mass.gross_kg == 90000.0  # the last valid
     mass.apply(d.data, 95000.0)
     assert d.validate() and d.scenario is not None and d.scenario.mass.gross_kg == 95000.0

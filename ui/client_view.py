@@ -5,6 +5,10 @@ The tabs are Run (start, time acceleration, readout, run control, charts, replay
 Files (the scenario library) and Statistics (ui/stats_panel.py). Every browser has its own
 panel, units and indicator (ui/indicator_view.py); only the operator's panel is editable
 (ui/operator_role.py), and the operator's actions go to the stand, seen here through `Stand`.
+
+Each browser's page gets ui/page.py's fixes (the tab bar on one row, every label linked to
+its input). The Scenario tab's numbers are text boxes read by `ui.fields` (viser's number box
+reads "1e12" as 112).
 """
 
 from __future__ import annotations
@@ -19,9 +23,10 @@ from dynamics.scenario import Scenario
 from dynamics.scenario_input import ScenarioError, load_scenario
 from services.library import ScenarioLibrary
 from services.session import LiveRun, StandSession
-from ui.fields import Draft, FieldSpec, optional_text, optional_value
+from ui.fields import Draft, FieldSpec, number_text, shows
 from ui.indicator_view import IndicatorView
 from ui.operator_role import OperatorRole
+from ui.page import PAGE_STYLE, link_labels
 from ui.readout import pilot_html, readout_html, static_html
 from ui.snapshot import Snapshot
 from ui.stats_panel import StatsController, StatsView
@@ -69,9 +74,8 @@ class Stand(Protocol):
     def views(self) -> Mapping[int, ClientView]:
         """Every connected browser's panel by client id."""
 
-    @property
-    def debrief_lines(self) -> list[str]:
-        """The last pilot-mode run's debrief, as sentences for the trainee."""
+    def debrief_lines(self, system: System) -> list[str]:
+        """The last pilot-mode run's debrief, as sentences for the trainee in a browser's units."""
 
     def start(self, manual: bool = False) -> str:
         """Start a run of the draft; an error message when it cannot start ("" when started)."""
@@ -105,6 +109,8 @@ class ClientView:
         self._last_pilot_html = ""
         self._acc_seen = 8.0
         self._operator_only: list[Any] = []
+        self._hints: dict[str, str] = {}  # the hint each Scenario control shows, by key
+        link_labels(client)  # viser's page leaves a text box's or a slider's label unlinked
         self.indicator = IndicatorView(client)  # the 3D view, the charts, the camera
         self._build_gui()
         self.indicator.init_camera(None, app.draft.scenario)
@@ -125,7 +131,7 @@ class ClientView:
         uid = self.token_box._impl.uuid  # its label's `for` in viser's page: mask the row's input
         self.token_mask = g.add_html(
             f'<style>*:has(> * > * > label[for="{uid}"]) input '
-            "{-webkit-text-security: disc; text-security: disc}</style>"
+            "{-webkit-text-security: disc; text-security: disc}" + PAGE_STYLE + "</style>"
         )
         self.units = g.add_dropdown(
             "Units", [SYSTEM_LABELS[k] for k in ("si", "pilot")], initial_value=SYSTEM_LABELS["si"]
@@ -248,8 +254,7 @@ class ClientView:
         g = self.client.gui
         d = self.app.draft
         v = spec.value(d.data, d.scenario)
-        rng = spec.range_text()
-        hint = (spec.hint + "; " if spec.hint else "") + (f"allowed {rng}" if rng else "")
+        hint = self._hints[spec.key] = spec.hint_text(d.data)
         if spec.kind == "dropdown":
             opts = list(spec.options)
             if v is not None and str(v) not in opts:
@@ -257,10 +262,8 @@ class ClientView:
             h: Any = g.add_dropdown(spec.label, opts, initial_value=str(v), hint=hint or None)
         elif spec.kind == "checkbox":
             h = g.add_checkbox(spec.label, bool(v), hint=hint or None)
-        elif spec.kind == "optional":  # a text box: viser's number box cannot be emptied
-            h = g.add_text(spec.label, optional_text(v), hint=hint or None)
-        else:
-            h = g.add_number(spec.label, float(v or 0.0), step=spec.step, hint=hint or None)
+        else:  # a number typed as text, read by the draft (ui.fields.parse_number)
+            h = g.add_text(spec.label, number_text(v), hint=hint or None)
 
         def changed(e: Any, spec: FieldSpec = spec, h: Any = h) -> None:
             if e.client is None:
@@ -268,14 +271,7 @@ class ClientView:
             if not self.app.role.is_operator(e.client_id):
                 self.sync_values()
                 return
-            val = h.value
-            if spec.kind == "number" and spec.key == "sim.seed":
-                val = round(float(val))
-            elif spec.kind == "number" and spec.key == "failure.engine":
-                val = int(val)
-            elif spec.kind == "optional":
-                val = optional_value(str(val))
-            self.app.edit(spec, val)
+            self.app.edit(spec, str(h.value) if spec.kind in ("number", "optional") else h.value)
 
         h.on_update(changed)
         return h
@@ -317,13 +313,14 @@ class ClientView:
                 elif spec.kind == "checkbox":
                     if h.value != bool(v):
                         h.value = bool(v)
-                elif spec.kind == "optional":  # what is being typed stays unless it differs
-                    if optional_value(str(h.value)) != v:
-                        h.value = optional_text(v)
-                elif v is not None and h.value != float(v):
-                    h.value = float(v)
+                elif spec.key not in d.refused and not shows(str(h.value), v):
+                    h.value = number_text(v)  # what is being typed stays unless it differs
             except Exception:  # a value the control cannot show: the message says why
                 pass
+            hint = spec.hint_text(d.data)  # the mass's range follows the aircraft
+            if self._hints.get(spec.key) != hint:
+                self._hints[spec.key] = hint
+                h.hint = hint or None
             probs = d.problems_for(spec)
             msg.content = "\n\n".join(
                 f"<span style='color:#b71c1c'>&#x26A0; {p}</span>" for p in probs
@@ -332,10 +329,10 @@ class ClientView:
         rest = d.unplaced([s for s, _, _ in self.field_handles])
         self.problems_md.content = "\n\n".join(f"&#x26A0; {p}" for p in rest)
         self.problems_md.visible = bool(rest)
-        if not d.problems and self.start_msg.content.startswith("&#x26A0; the scenario"):
+        if d.valid and self.start_msg.content.startswith("&#x26A0; the scenario"):
             self.start_msg.content = ""
         self.job_md.content = self.app.job_text
-        self.debrief_md.content = "\n".join(f"- {line}" for line in self.app.debrief_lines)
+        self.debrief_md.content = self._debrief_text()
 
     def show_file_list(self) -> None:
         """Show the library's present files in the Files tab's list."""
@@ -387,7 +384,7 @@ class ClientView:
                 set_value(self.replay_slider, min(round(app.replay_t, 1), self.replay_slider.max))
             if self.job_md.content != app.job_text:
                 self.job_md.content = app.job_text
-            deb = "\n".join(f"- {line}" for line in app.debrief_lines)
+            deb = self._debrief_text()
             if self.debrief_md.content != deb:
                 self.debrief_md.content = deb
         full_speed = math.isinf(app.session.acceleration)
@@ -408,6 +405,10 @@ class ClientView:
             self.client.add_notification("Read-only", why, auto_close_seconds=4.0)
             return
         fn(e)
+
+    def _debrief_text(self) -> str:
+        """The pilot-mode debrief as a markdown list, in this browser's units."""
+        return "\n".join(f"- {line}" for line in self.app.debrief_lines(self.system))
 
     def _on_take(self, e: Any) -> None:
         access = self.app.role.access

@@ -2,18 +2,23 @@
 
 The panel edits a draft: the raw scenario dict. Every edit is validated by the same pydantic
 model as a scenario file (`dynamics.scenario.scenario_from_dict`); its messages are mapped
-back to the fields they name, to be shown beside the controls.
+back to the fields they name, to be shown beside the controls. A number is typed as text and
+read here (`parse_number`): what is not a number is refused with a message and the draft
+keeps its value (a browser's number box would have read "1e12" as 112). The mass has one
+range, its aircraft type's (`mass_range_text`), in its hint and in its message.
 """
 
 from __future__ import annotations
 
 import copy
+import math
+import re
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
 from dynamics.atmosphere import isa_temperature_k
-from dynamics.catalog import aircraft_type
+from dynamics.catalog import aircraft_type, known_aircraft
 from dynamics.scenario import Scenario
 from dynamics.scenario_fields import choices, field_range
 from dynamics.scenario_input import ScenarioError, get_dotted, scenario_from_dict, set_dotted
@@ -21,8 +26,52 @@ from services.energy_tuning import present_gains
 from services.takeoff_run import effective_scenario, monitor_config
 
 Kind = Literal["number", "dropdown", "checkbox", "optional"]
-"""optional: a number that may be left empty (None), typed as text (viser's number box cannot
-be emptied)."""
+"""number: a number typed as text; optional: one that may be left empty (None)."""
+
+_NUMBER = re.compile(r"[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?")
+
+
+def parse_number(text: str) -> float | None:
+    """A typed number ("90000", "-2.5", "1e5"), or None for anything else ("abc", "12abc",
+    "1,5", "inf"): never another value than the one written."""
+    t = text.strip()
+    if not _NUMBER.fullmatch(t):
+        return None
+    v = float(t)
+    return v if math.isfinite(v) else None
+
+
+def number_text(v: Any) -> str:
+    """What a number box shows for a draft's value: whole numbers without a point, others to
+    the last digit they hold ("" for None)."""
+    if v is None:
+        return ""
+    if isinstance(v, bool) or not isinstance(v, int | float):
+        return str(v)
+    f = float(v)
+    return str(int(f)) if f.is_integer() and abs(f) < 1e15 else repr(f)
+
+
+def shows(text: str, v: Any) -> bool:
+    """Whether a number box's text stands for a draft's value ("95000.0" for 95000, "" for
+    None)."""
+    typed = parse_number(text)
+    if typed is not None and isinstance(v, int | float) and not isinstance(v, bool):
+        return typed == float(v)
+    return text.strip() == number_text(v)
+
+
+def mass_range_text(aircraft: Any) -> str | None:
+    """The gross mass an aircraft type accepts, naming the type, in kg and t ("the tu204's
+    range, 62000 to 115000 kg (62–115 t)"); None for an unknown type."""
+    if not isinstance(aircraft, str) or aircraft not in known_aircraft():
+        return None
+    at = aircraft_type(aircraft)
+    lo, hi = at.min_takeoff_mass_kg, at.max_accepted_mass_kg
+    return f"the {aircraft}'s range, {lo:.0f} to {hi:.0f} kg ({lo / 1e3:g}\u2013{hi / 1e3:g} t)"
+
+
+MASS_KEY = "mass.gross_kg"
 
 
 @dataclass
@@ -34,7 +83,6 @@ class FieldSpec:
     kind: Kind = "number"
     group: str = "Aircraft"
     options: tuple[str, ...] = ()
-    step: float | None = None
     hint: str = ""
     # for controls that are not one plain scenario value: read and write the draft
     read: Callable[[dict[str, Any], Scenario | None], Any] | None = None
@@ -59,10 +107,20 @@ class FieldSpec:
         else:
             set_dotted(draft, self.key, value, remove_none=True)
 
-    def range_text(self) -> str:
-        """The allowed range declared on the scenario field, as text ("" if none)."""
+    def range_text(self, draft: dict[str, Any]) -> str:
+        """The allowed range of the control's value for a draft, as text ("" if none): the
+        mass its aircraft type's, any other the one declared on the scenario field."""
+        if self.key == MASS_KEY:
+            rng_text = mass_range_text(draft.get("aircraft", Scenario().aircraft))
+            if rng_text:
+                return rng_text
         rng = field_range(tuple(self.key.split(".")))
         return f"{rng[0]} to {rng[1]}" if rng else ""
+
+    def hint_text(self, draft: dict[str, Any]) -> str:
+        """The control's hint for a draft: its own words and its allowed range."""
+        rng = self.range_text(draft)
+        return "; ".join(t for t in (self.hint, f"allowed: {rng}" if rng else "") if t)
 
 
 ENGINE_OPTIONS = ("none", "1 (left)", "2 (right)")
@@ -205,7 +263,7 @@ def _coef_field(name: str) -> FieldSpec:
         return float(monitor_config(sc).coefficients.get(name, 0.0))
 
     return FieldSpec(
-        key, name, group="Prediction", read=read, step=0.001, hint=f"correction coefficient {name}"
+        key, name, group="Prediction", read=read, hint=f"correction coefficient {name}"
     )
 
 
@@ -222,33 +280,12 @@ def model_hint(key: str) -> str:
     return (info.description or "") if info is not None else ""
 
 
-def optional_value(text: str) -> float | str | None:
-    """An optional number box's text as the draft takes it: empty is None, a number a float;
-    anything else is kept as typed, for the scenario model to name the field and refuse it."""
-    t = text.strip()
-    if not t:
-        return None
-    try:
-        return float(t)
-    except ValueError:
-        return t
-
-
-def optional_text(v: Any) -> str:
-    """What an optional number box shows for a draft's value ("" for None)."""
-    if v is None:
-        return ""
-    return f"{v:g}" if isinstance(v, int | float) else str(v)
-
-
-def _nav_field(
-    name: str, label: str, kind: Kind = "number", step: float | None = None
-) -> FieldSpec:
+def _nav_field(name: str, label: str, kind: Kind = "number") -> FieldSpec:
     """A control of the Navigation folder: its hint and options from the scenario model."""
     key = f"prediction.navigation.{name}"
     hint = model_hint(key) + ("; an empty box leaves it unset" if kind == "optional" else "")
     options = choices(key) if kind == "dropdown" else ()
-    return FieldSpec(key, label, kind, group="Navigation", options=options, step=step, hint=hint)
+    return FieldSpec(key, label, kind, group="Navigation", options=options, hint=hint)
 
 
 def _unit_temperature_read(d: dict[str, Any], e: Scenario | None) -> float:
@@ -265,7 +302,7 @@ def _energy_field(name: str, label: str, hint: str) -> FieldSpec:
             return float(v)
         return float(present_gains(e or Scenario()).get(name, 0.0))
 
-    return FieldSpec(key, label, group="Energy control", read=read, step=0.01, hint=hint)
+    return FieldSpec(key, label, group="Energy control", read=read, hint=hint)
 
 
 def panel_fields(aircraft: list[str], coefficient_names: list[str]) -> list[FieldSpec]:
@@ -278,9 +315,9 @@ def panel_fields(aircraft: list[str], coefficient_names: list[str]) -> list[Fiel
             options=tuple(aircraft),
             hint="; ".join(f"{n}: {aircraft_type(n).speeds_status}" for n in aircraft),
         ),
-        FieldSpec("mass.gross_kg", "Mass, kg", step=100.0),
-        FieldSpec("mass.cg_mac", "CG, fraction of MAC", step=0.01),
-        FieldSpec("engines.thrust_factor", "Thrust, delivered / rated", step=0.01),
+        FieldSpec("mass.gross_kg", "Mass, kg"),
+        FieldSpec("mass.cg_mac", "CG, fraction of MAC"),
+        FieldSpec("engines.thrust_factor", "Thrust, delivered / rated"),
         FieldSpec(
             "weather.temperature_mode",
             "Temperature given as",
@@ -300,9 +337,9 @@ def panel_fields(aircraft: list[str], coefficient_names: list[str]) -> list[Fiel
             also=("weather.oat_c",),
             hint="ISA deviation or OAT, as chosen above",
         ),
-        FieldSpec("weather.qnh_hpa", "QNH, hPa", group="Climate", step=1.0),
-        FieldSpec("weather.wind_speed_mps", "Wind, m/s", group="Climate", step=1.0),
-        FieldSpec("weather.wind_from_deg", "Wind from, deg", group="Climate", step=10.0),
+        FieldSpec("weather.qnh_hpa", "QNH, hPa", group="Climate"),
+        FieldSpec("weather.wind_speed_mps", "Wind, m/s", group="Climate"),
+        FieldSpec("weather.wind_from_deg", "Wind from, deg", group="Climate"),
         FieldSpec(
             "weather.turbulence",
             "Turbulence",
@@ -310,16 +347,12 @@ def panel_fields(aircraft: list[str], coefficient_names: list[str]) -> list[Fiel
             group="Climate",
             options=choices("weather.turbulence"),
         ),
-        FieldSpec("weather.gust_mps", "Gusts (sigma), m/s", group="Climate", step=0.5),
-        FieldSpec("airfield.elevation_m", "Elevation, m", group="Airfield", step=10.0),
-        FieldSpec("airfield.runway_length_m", "Runway (TORA), m", group="Airfield", step=50.0),
-        FieldSpec(
-            "airfield.toda_m", "TODA, m", group="Airfield", step=50.0, read=_declared_read("toda_m")
-        ),
-        FieldSpec(
-            "airfield.asda_m", "ASDA, m", group="Airfield", step=50.0, read=_declared_read("asda_m")
-        ),
-        FieldSpec("airfield.runway_heading_deg", "Heading, deg", group="Airfield", step=10.0),
+        FieldSpec("weather.gust_mps", "Gusts (sigma), m/s", group="Climate"),
+        FieldSpec("airfield.elevation_m", "Elevation, m", group="Airfield"),
+        FieldSpec("airfield.runway_length_m", "Runway (TORA), m", group="Airfield"),
+        FieldSpec("airfield.toda_m", "TODA, m", group="Airfield", read=_declared_read("toda_m")),
+        FieldSpec("airfield.asda_m", "ASDA, m", group="Airfield", read=_declared_read("asda_m")),
+        FieldSpec("airfield.runway_heading_deg", "Heading, deg", group="Airfield"),
         FieldSpec(
             "airfield.surface",
             "Surface",
@@ -327,10 +360,8 @@ def panel_fields(aircraft: list[str], coefficient_names: list[str]) -> list[Fiel
             group="Airfield",
             options=choices("airfield.surface"),
         ),
-        FieldSpec("obstacle.height_m", "Obstacle height, m", group="Obstacle", step=5.0),
-        FieldSpec(
-            "obstacle.distance_m", "Obstacle past runway end, m", group="Obstacle", step=50.0
-        ),
+        FieldSpec("obstacle.height_m", "Obstacle height, m", group="Obstacle"),
+        FieldSpec("obstacle.distance_m", "Obstacle past runway end, m", group="Obstacle"),
         FieldSpec(
             "procedure.style",
             "Procedure",
@@ -350,11 +381,8 @@ def panel_fields(aircraft: list[str], coefficient_names: list[str]) -> list[Fiel
             "procedure.climb_speed_increment_kt",
             "Climb speed above V2, kt",
             group="Procedure",
-            step=1.0,
         ),
-        FieldSpec(
-            "procedure.rotation_rate_dps", "Rotation rate, deg/s", group="Procedure", step=0.5
-        ),
+        FieldSpec("procedure.rotation_rate_dps", "Rotation rate, deg/s", group="Procedure"),
         FieldSpec(
             "failure.engine",
             "Engine failure",
@@ -414,18 +442,14 @@ def panel_fields(aircraft: list[str], coefficient_names: list[str]) -> list[Fiel
             "Unit temperature at power-up, °C",
             group="Inertial unit",
             read=_unit_temperature_read,
-            step=1.0,
             hint="unset: the outside air's",
         ),
         FieldSpec(
             "prediction.sensor_temperature_rate_c_per_min",
             "Unit temperature change, °C/min",
             group="Inertial unit",
-            step=1.0,
         ),
-        FieldSpec(
-            "prediction.standing_s", "Standing before the roll, s", group="Inertial unit", step=10.0
-        ),
+        FieldSpec("prediction.standing_s", "Standing before the roll, s", group="Inertial unit"),
         FieldSpec(
             "prediction.power_up_compensation",
             "Power-up compensation",
@@ -436,16 +460,15 @@ def panel_fields(aircraft: list[str], coefficient_names: list[str]) -> list[Fiel
             "sim.seed",
             "Seed",
             group="Inertial unit",
-            step=1.0,
             hint="draws the unit's errors (nothing else: the gusts have their own seed)",
         ),
         _nav_field("mode", "Navigation mode", "dropdown"),
         _nav_field("air_data", "Air-data grade", "dropdown"),
-        _nav_field("satellite_noise_m", "Satellite noise (1 sigma), m", step=0.5),
-        _nav_field("satellite_rate_hz", "Satellite rate, Hz", step=1.0),
-        _nav_field("satellite_latency_s", "Satellite latency, s", step=0.05),
+        _nav_field("satellite_noise_m", "Satellite noise (1 sigma), m"),
+        _nav_field("satellite_rate_hz", "Satellite rate, Hz"),
+        _nav_field("satellite_latency_s", "Satellite latency, s"),
         _nav_field("dropout_start_s", "Satellite dropout start, s", "optional"),
-        _nav_field("dropout_s", "Satellite dropout length, s", step=1.0),
+        _nav_field("dropout_s", "Satellite dropout length, s"),
     ]
     return f
 
@@ -457,6 +480,7 @@ class Draft:
     data: dict[str, Any]
     scenario: Scenario | None = None  # the last valid state of the draft
     problems: list[str] = field(default_factory=list)
+    refused: dict[str, str] = field(default_factory=dict)  # key: why its typed text was refused
 
     @classmethod
     def of(cls, sc: Scenario) -> Draft:
@@ -465,27 +489,58 @@ class Draft:
         d.validate()
         return d
 
+    def edit(self, spec: FieldSpec, value: Any) -> bool:
+        """Apply one control's value and validate; a number control's text is read first, and
+        what is not a number is refused (a message, the draft's value kept). True when valid."""
+        if spec.kind in ("number", "optional") and isinstance(value, str):
+            v = parse_number(value)
+            if v is None and not (spec.kind == "optional" and not value.strip()):
+                kept = number_text(spec.value(self.data, self.scenario)) or "unset"
+                rng = spec.range_text(self.data)
+                self.refused[spec.key] = (
+                    f"{spec.key}: {value.strip()!r} is not a number; {kept} kept"
+                    + (f"; allowed: {rng}" if rng else "")
+                )
+                return self.validate()
+            value = int(v) if v is not None and spec.key == "sim.seed" and v.is_integer() else v
+        self.refused.pop(spec.key, None)
+        spec.apply(self.data, value)
+        return self.validate()
+
     def validate(self) -> bool:
-        """Check the draft with the scenario model; True when it is valid."""
+        """Check the draft with the scenario model; True when it is valid (and no typed entry
+        is refused)."""
         try:
             sc = scenario_from_dict(copy.deepcopy(self.data))
             effective_scenario(sc)  # its coefficients against the defaults file's correction
             self.scenario = sc
             self.problems = []
-            return True
         except ScenarioError as exc:
-            self.problems = exc.problems
-            return False
+            self.problems = self._one_mass_range(exc.problems)
+        return self.valid
+
+    def _one_mass_range(self, problems: list[str]) -> list[str]:
+        """The mass's messages (the field's bounds, the type's range) as one, naming the
+        type's range as its hint does."""
+        rng = mass_range_text(self.data.get("aircraft", Scenario().aircraft))
+        mass = [p for p in problems if p.partition(":")[0].strip() == MASS_KEY]
+        if not mass or rng is None:
+            return problems
+        m = get_dotted(self.data, MASS_KEY)
+        one = f"{MASS_KEY}: given {m!r}; allowed: {rng}"
+        at = problems.index(mass[0])
+        rest = [p for p in problems if p not in mass]
+        return [*rest[:at], one, *rest[at:]]
 
     @property
     def valid(self) -> bool:
-        """No problems with the present draft."""
-        return not self.problems
+        """No problems with the present draft, and no typed entry refused."""
+        return not self.problems and not self.refused
 
     def problems_for(self, spec: FieldSpec) -> list[str]:
         """The messages that name this control's scenario keys."""
         keys = (spec.key, *spec.also)
-        out = []
+        out = [self.refused[spec.key]] if spec.key in self.refused else []
         for p in self.problems:
             loc, _, text = p.partition(":")
             loc = loc.strip()

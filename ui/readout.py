@@ -13,7 +13,7 @@ from typing import Any
 from dynamics.catalog import aircraft_type
 from services.session import Frame
 from ui.scene import COASTING_LABEL, EXAGGERATION
-from ui.units import System, fmt_length, fmt_speed
+from ui.units import System, fmt_length, fmt_speed, si_text
 
 DISCLAIMER = (
     "Training and test stand: the aircraft is a stand-in model built from public figures, "
@@ -63,11 +63,14 @@ def coasting_block(f: Frame, element_id: str = "ro-coasting") -> str:
 
 
 def card_block(
-    verdict: str, notes: tuple[str, ...] | list[str], element_id: str = "ro-card"
+    verdict: str,
+    notes: tuple[str, ...] | list[str],
+    system: System,
+    element_id: str = "ro-card",
 ) -> str:
     """The data card's word when it has one to say: the runway too short (or the engine-out
     takeoff not possible), or the reduced thrust given up for full thrust ("" otherwise); a
-    word and a symbol, colour second."""
+    word and a symbol, colour second; its notes' distances and speeds in the display units."""
     short = verdict not in ("feasible", "no card")
     if not short and not notes:
         return ""
@@ -75,7 +78,9 @@ def card_block(
     title = (
         f"&#x26A0; {html.escape(verdict.upper())} (data card)" if short else "&#x26A0; data card"
     )
-    lines = "".join(f"<div style='font-size:0.85em'>{html.escape(n)}</div>" for n in notes)
+    lines = "".join(
+        f"<div style='font-size:0.85em'>{html.escape(si_text(n, system))}</div>" for n in notes
+    )
     return (
         f'<div id="{element_id}" data-verdict="{html.escape(verdict)}" style="background:{bg};'
         f'color:{fg};font-weight:700;padding:3px 8px;border-radius:4px;margin:2px 0">'
@@ -98,7 +103,7 @@ def readout_html(
     speed = "full speed" if acceleration_text == "max" else f"x{acceleration_text}"
     head = f"{state.upper()}" + (" (REPLAY)" if replay else "") + f" &middot; time {speed}"
     parts.append(f'<div id="ro-state" style="margin-bottom:2px">{head}</div>')
-    parts.append(card_block(*card))
+    parts.append(card_block(*card, system))
     if f is None:
         parts.append("<div>No run yet: press <b>Start takeoff</b>.</div>")
     else:
@@ -226,11 +231,11 @@ def after_run_html(s: dict[str, Any], system: System) -> str:
         *card_rows(s, system),
         *navigation_rows(s, system),
     ]
-    reason = html.escape(str(s.get("outcome_reason") or ""))
+    reason = html.escape(si_text(str(s.get("outcome_reason") or ""), system))
     return (
         f"<div id='ro-after' data-outcome='{html.escape(out)}' style='margin-top:4px;"
         f"border-top:1px solid #999'><b>After the run</b><table style='width:100%'>"
-        f"{''.join(rows)}</table><div style='font-size:0.8em'>{reason}</div></div>"
+        f"{''.join(rows)}</table><div id='ro-reason' style='font-size:0.8em'>{reason}</div></div>"
     )
 
 
@@ -295,7 +300,7 @@ def pilot_html(
     call = html.escape(f.callouts[-1]) if f.callouts else "&nbsp;"
     return (
         f"<div id='pilot-ro'>{advisory_block(f.advisory)}{coasting_block(f, 'pilot-coasting')}"
-        f"{card_block(*card, element_id='pilot-card')}"
+        f"{card_block(*card, system, element_id='pilot-card')}"
         f"<div style='font-size:1.6em;font-weight:700' id='pilot-cas'>"
         f"{fmt_speed(max(f.cas_mps, 0.0), system)}</div>"
         f"<div>V1 / VR / V2: <b>{sp}</b></div>"

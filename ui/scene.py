@@ -315,6 +315,13 @@ class IndicatorScene:
         self._marker("true_v1", t.get("x_v1_m"), f"true V1 {fmt_length(t.get('x_v1_m'), system)}")
         self._marker("true_vr", t.get("x_vr_m"), f"true VR {fmt_length(t.get('x_vr_m'), system)}")
 
+    def label_texts(self) -> list[str]:
+        """The texts of the labels the scene shows now: the fixed ones (obstacle, ticks, axis,
+        commanded altitude), the markers' and the aircraft's advisory and callout."""
+        labels = [h for h in self._static if isinstance(h, viser.LabelHandle)]
+        labels += [*self.marker_labels.values(), self.advisory_label, self.callout_label]
+        return [h.text for h in labels if h.visible and h.text]
+
     def set_trail(self, trail_xz: np.ndarray | None) -> None:
         """The flown trajectory as scene (x, z) points, or None to hide it."""
         if trail_xz is not None and len(trail_xz) >= 2:

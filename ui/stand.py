@@ -24,6 +24,7 @@ from dynamics.scenario import NEUTRAL_COEFFICIENTS, Scenario
 from dynamics.scenario_input import set_dotted
 from services.auth import AccessPolicy, load_operator_token
 from services.coefficient_search import fit_correction, search_energy_gains
+from services.debrief import debrief_lines
 from services.library import DEFAULT_DB, ScenarioLibrary
 from services.net import PortBusyError, check_port_free
 from services.session import LiveRun, StandSession
@@ -32,6 +33,7 @@ from ui.fields import Draft, FieldSpec, panel_fields
 from ui.operator_role import OperatorRole
 from ui.snapshot import Snapshot, extrapolated
 from ui.stats_panel import StatsController, StatsView
+from ui.units import System, fmt_length, fmt_speed
 
 PUBLISH_HZ = 30.0
 """How often the browsers are updated, per second (viser delivers up to ~56/s)."""
@@ -148,8 +150,7 @@ class StandServer:
     def edit(self, spec: FieldSpec, value: Any) -> None:
         """Apply one control's value to the draft and validate it."""
         with self.lock:
-            spec.apply(self.draft.data, value)
-            self.draft.validate()
+            self.draft.edit(spec, value)
         self.notify_all_values()
 
     def set_draft(self, sc: Scenario, name: str | None = None) -> None:
@@ -175,15 +176,16 @@ class StandServer:
             return str(exc)
         return ""
 
-    @property
-    def debrief_lines(self) -> list[str]:
-        """The last pilot-mode run's debrief, as sentences for the trainee."""
+    def debrief_lines(self, system: System) -> list[str]:
+        """The last pilot-mode run's debrief, as sentences for the trainee in a browser's units."""
         r = self.session.run if self.session.run is not None else self.session.last
         if r is None or not r.manual:
             return []
         if r.debrief is None:
             return [f"the run ended without a result: {r.error}"] if r.error else []
-        return [str(x) for x in r.debrief.get("lines", [])]
+        return debrief_lines(
+            r.debrief, lambda v: fmt_speed(v, system), lambda x: fmt_length(x, system)
+        )
 
     def replay_run(self) -> LiveRun | None:
         """The run a replay shows: the finished present run, else the previous one."""

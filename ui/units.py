@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 from typing import Literal
 
 from dynamics.units import FT_M, KT_MPS
@@ -81,3 +82,23 @@ def runway_ticks(x_from_m: float, x_to_m: float, system: System) -> list[tuple[f
         out.append((x_m, f"{v:.0f}"))
         k += 1
     return out
+
+
+_SI_QUANTITY = re.compile(r"(?<![\w.])([-+]?\d+(?:\.(\d+))?) (m/s|km|m)(?![\w/])")
+"""A number with an SI unit in a sentence: "54.1 m", "72.3 m/s", "6 km" (not "35 ft", "t=2 s")."""
+
+
+def si_text(text: str, system: System) -> str:
+    """A sentence the simulation wrote in SI ("54.1 m below the obstacle top", "72.3 m/s CAS")
+    with its distances and speeds in the display unit, to the digits it gave them."""
+
+    def convert(m: re.Match[str]) -> str:
+        v, digits, unit = float(m.group(1)), len(m.group(2) or ""), m.group(3)
+        sign = m.group(1).startswith("+")
+        if unit == "m/s":
+            return fmt_speed(v, system, digits, sign)
+        if unit == "km" and system != "pilot":
+            return m.group(0)
+        return fmt_length(v * (1000.0 if unit == "km" else 1.0), system, digits, sign)
+
+    return _SI_QUANTITY.sub(convert, text)
