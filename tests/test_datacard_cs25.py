@@ -295,7 +295,7 @@ def test_a_runway_too_short_is_said_everywhere_and_flown() -> None:
     assert "RUNWAY TOO SHORT" in after_run_html(s, "si")
     live = readout_html(None, "si", "running", "8", card=("runway too short", tuple(notes)))
     assert 'id="ro-card"' in live and "RUNWAY TOO SHORT" in live
-    pilot = card_block("runway too short", tuple(notes), element_id="pilot-card")  # Pilot tab
+    pilot = card_block("runway too short", tuple(notes), "si", element_id="pilot-card")  # Pilot tab
     assert 'id="pilot-card"' in pilot and "TODA 1900 m" in pilot
 
 
@@ -327,7 +327,7 @@ def test_the_card_verdict_in_words() -> None:
     assert short.shortfall() == "TOD 2100 m > TODA 2000 m, ASD 2050 m > ASDA 2000 m"
     climb = replace(ok, tod_m=None, asd_m=None, feasible=False)
     assert climb.verdict == "engine-out takeoff not possible"
-    block = card_block(climb.verdict, (climb.shortfall(),))
+    block = card_block(climb.verdict, (climb.shortfall(),), "si")
     assert "ENGINE-OUT TAKEOFF NOT POSSIBLE" in block and 'data-verdict="engine-out' in block
-    assert card_block("feasible", ()) == "" and card_block("no card", ()) == ""
-    assert 'id="ro-card"' in card_block("feasible", ("reduced thrust 0.84 not possible",))
+    assert card_block("feasible", (), "si") == "" and card_block("no card", (), "si") == ""
+    assert 'id="ro-card"' in card_block("feasible", ("reduced thrust 0.84 not possible",), "si")
