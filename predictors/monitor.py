@@ -48,6 +48,21 @@ Arr = NDArray[np.float64]
 
 AIR_DATA_VALID_MPS = 15.0
 """Below this true airspeed the air data's wind (speed and direction) is not used, m/s."""
+
+
+def not_judging_reason(active: bool, thrust_set: bool, brakes_released: bool) -> str:
+    """Why the advisory says nothing (code 0), from the monitor's own conditions, an SI
+    sentence: judging starts at takeoff thrust with the brakes released (active), advice
+    needs an airspeed of AIR_DATA_VALID_MPS."""
+    if active:
+        return f"airspeed below {AIR_DATA_VALID_MPS:.0f} m/s"
+    if not thrust_set:
+        return "takeoff thrust not set"
+    if not brakes_released:
+        return "brakes not released"
+    return "brakes just released, the roll settling"
+
+
 GUST_PATH_M = 200.0
 """The air path (a few of the gusts' scale lengths near the ground, 44 m) the gust level is
 estimated over before the monitor uses it, m."""

@@ -26,6 +26,7 @@ from predictors.advisory import (
     NO_GO,
     NO_GO_DEFICIT,
 )
+from services.end_state import PHRASE, EndState
 
 ON_SPEED_BAND_KT = 3.0
 """A rotation within this many knots of VR is on speed, kt."""
@@ -33,16 +34,10 @@ AT_V1_BAND_KT = 0.5
 """A decision within this many knots of V1 counts as at V1, kt."""
 
 OUTCOME_TEXT = {
-    "cleared": "takeoff completed, the obstacle cleared",
-    "obstacle_strike": "the aircraft struck the obstacle",
-    "overrun": "still on the ground at the runway end",
+    **PHRASE,
     "rejected_stopped": "rejected takeoff, stopped on the runway",
-    "rejected_overrun": "rejected takeoff, ran off the end of the stopway",
-    "diverged": "the run diverged (loss of control or simulation stop)",
-    "runway_excursion": "ran off the side of the runway",
-    "timeout": "no outcome within the time limit",
 }
-"""Plain words for the outcomes of dynamics.recording.OUTCOMES."""
+"""Plain words for the outcomes of dynamics.recording.OUTCOMES (without a run's end state)."""
 
 
 def _kt(v_mps: float) -> float:
@@ -199,7 +194,11 @@ def debrief_lines(
     you = d["manual"]
     lines: list[str] = []
     outcome = d["outcome"]
-    lines.append(f"Outcome: {OUTCOME_TEXT.get(str(outcome), str(outcome))}.")
+    end: EndState | None = d.get("end")
+    if end is not None:  # the annunciator's words: who rejected, where it stopped
+        lines.append(end.sentence(speed, length))
+    else:
+        lines.append(f"Outcome: {OUTCOME_TEXT.get(str(outcome), str(outcome))}.")
     if not d["brake_released"]:
         lines.append(
             "The brakes were never released: "
@@ -260,14 +259,17 @@ def debrief_lines(
                 dec["advisory_agrees"], ""
             )
             lines.append(f"At that moment the advisory said {text}{agree}.")
-    if dec["kind"] == "reject" and d["stopped_x_m"] is not None:
+    if dec["kind"] == "reject" and d["stopped_x_m"] is not None and end is None:
         lines.append(f"Stopped at {length(d['stopped_x_m'])}.")
     return lines
 
 
-def debrief(summary: dict[str, Any], series: dict[str, np.ndarray]) -> dict[str, Any]:
-    """Debrief of an assessed run (summary, series of assess): SI values, lines in kt and m
-    (`debrief_lines` writes them in other units)."""
+def debrief(
+    summary: dict[str, Any], series: dict[str, np.ndarray], end: EndState | None = None
+) -> dict[str, Any]:
+    """Debrief of an assessed run (summary, series of assess; end: how it ended, for the
+    outcome line in the annunciator's words): SI values, lines in kt and m (`debrief_lines`
+    writes them in other units)."""
     events = list(summary.get("events") or [])
     ev = _first(events)
     manual = summary.get("pilot_mode") == "manual" or any(
@@ -281,6 +283,7 @@ def debrief(summary: dict[str, Any], series: dict[str, np.ndarray]) -> dict[str,
         "manual": manual,
         "outcome": summary.get("outcome"),
         "outcome_reason": summary.get("outcome_reason"),
+        "end": end,
         "v1_mps": v1,
         "vr_mps": vr,
         "rotation": rotation,

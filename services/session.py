@@ -23,9 +23,10 @@ from dynamics.pilot import takeoff_roll_start_s
 from dynamics.recording import COLUMN, PHASE_NAMES
 from dynamics.scenario import Scenario
 from dynamics.takeoff import TakeoffSim
-from predictors.advisory import ADVISORY_TEXT
-from predictors.monitor import AirMotion, Monitor
+from predictors.advisory import ADVISORY_TEXT, NOT_JUDGING
+from predictors.monitor import AirMotion, Monitor, not_judging_reason
 from services.debrief import debrief
+from services.end_state import EndState, end_state, rejected_by
 from services.takeoff_run import (
     RunResult,
     assess,
@@ -65,6 +66,8 @@ class Frame:
     callouts: tuple[str, ...]  # V1, ROTATE, POSITIVE RATE ... seen so far
     outcome: str | None = None
     coasting: bool = False  # measured mode: no satellite fix for a while, the position coasts
+    judging_note: str = ""  # why the advisory is not judging (SI sentence), "" while it judges
+    rejected_by: str = ""  # on a reject: who (services.end_state.rejected_by), else ""
 
 
 CALLOUTS = {
@@ -89,6 +92,7 @@ class LiveRun:
     v_cmd_mps: list[float] = field(default_factory=list)
     result: RunResult | None = None
     debrief: dict[str, Any] | None = None  # pilot mode: the trainee's debrief
+    end: EndState | None = None  # how the run ended, once it has
     error: str | None = None
 
     def __post_init__(self) -> None:
@@ -139,8 +143,16 @@ class LiveRun:
                     Measured.concat(self._measured),
                     Estimated.concat(self._estimated) if self.navigation.on else None,
                 )
+                st = self.sim.state
+                self.end = end_state(
+                    self.result.summary,
+                    self.sim.x_end_m,
+                    self.sim.x_asda_m,
+                    st.x_m if st is not None else 0.0,
+                    st.cas_mps if st is not None else 0.0,
+                )
                 if self.manual:
-                    self.debrief = debrief(self.result.summary, self.result.series)
+                    self.debrief = debrief(self.result.summary, self.result.series, self.end)
                 if self.frames:
                     self.frames[-1].outcome = self.sim.outcome
         except Exception as exc:  # a failed run is an outcome to show, not a crash
@@ -195,6 +207,10 @@ class LiveRun:
         coast = est.get("nav_coasting")
         ev = p.events()
         callouts = tuple(self._callouts)
+        by = rejected_by(e.name for e in sim.events)
+        first: dict[str, float] = {}  # each event's first time: why the monitor is not judging
+        for e in sim.events:
+            first.setdefault(e.name, e.t_s)
         for k in range(i1 - i0):
             r = rows[k]
             phase = int(r[COLUMN["phase"]])
@@ -212,9 +228,20 @@ class LiveRun:
                 )
             self.v_cmd_mps.append(v_cmd)
             reached = bool(out["possible"][k] > 0.5)
+            code = int(out["advisory"][k])
+            t_k = float(r[COLUMN["t_s"]])
+            note = (
+                not_judging_reason(
+                    bool(out["monitor_active"][k] > 0.5),
+                    first.get("thrust_set", math.inf) <= t_k + 1e-6,
+                    first.get("brake_release", math.inf) <= t_k + 1e-6,
+                )
+                if code == NOT_JUDGING
+                else ""
+            )
             self.frames.append(
                 Frame(
-                    t_s=float(r[COLUMN["t_s"]]),
+                    t_s=t_k,
                     x_m=float(inp["x_m"][k]),  # where the monitor places it (its markers' frame)
                     h_m=float(r[COLUMN["h_low_m"]]),
                     cas_mps=float(r[COLUMN["cas_mps"]]),
@@ -228,9 +255,11 @@ class LiveRun:
                     xg_v1_m=float(out["xg_v1_m"][k]),
                     xg_vr_m=float(out["xg_vr_m"][k]),
                     l_res_m=float(out["l_res_corr_m"][k]),
-                    advisory=ADVISORY_TEXT[int(out["advisory"][k])],
+                    advisory=ADVISORY_TEXT[code],
                     callouts=callouts,
                     coasting=bool(coast is not None and coast[k] > 0.5),
+                    judging_note=note,
+                    rejected_by=by if PHASE_NAMES[phase] in ("reject", "stopped") else "",
                 )
             )
         self._fed = sim.n_rows

@@ -361,18 +361,19 @@ class ClientView:
                 sp = snap.run.sim.speeds
                 speeds = {"v1": sp.v1_mps, "vr": sp.vr_mps, "v2": sp.v2_mps}
                 card = (snap.run.sim.data.verdict, snap.run.sim.data.notes)
+            end = snap.run.end if snap.run is not None and snap.summary is not None else None
             html_text = readout_html(
-                f, self.system, snap.state, acc_text, speeds, snap.replay, card
+                f, self.system, snap.state, acc_text, speeds, snap.replay, card, end
             )
             if html_text != self._last_html:
                 self.readout.content = html_text
                 self._last_html = html_text
-            static_text = static_html(snap.summary, self.system)
+            static_text = static_html(snap.summary, self.system, end)
             if static_text != self._last_static:
                 self.readout_static.content = static_text
                 self._last_static = static_text
             manual = snap.run is not None and snap.run.manual
-            pilot_text = pilot_html(f if manual else None, self.system, speeds, card)
+            pilot_text = pilot_html(f if manual else None, self.system, speeds, card, end)
             if pilot_text != self._last_pilot_html:
                 self.pilot_readout.content = pilot_text
                 self._last_pilot_html = pilot_text

@@ -324,7 +324,8 @@ class IndicatorView:
                 self.scene.update(_parked_frame(), system, None)
                 self.scene.set_trail(None)
                 return
-            self.scene.update(f, system, snap.summary)
+            end = snap.run.end if snap.summary is not None else None
+            self.scene.update(f, system, snap.summary, end)
             final = snap.summary is not None
             if rebuild or final or self._tick % CHART_EVERY == 0:
                 frames = snap.run.frames[: snap.n_frames]

@@ -8,9 +8,12 @@ from __future__ import annotations
 
 import html
 import math
+from collections.abc import Callable
 from typing import Any
 
 from dynamics.catalog import aircraft_type
+from predictors.advisory import ADVISORY_TEXT, NO_GO, NO_GO_DEFICIT, NOT_JUDGING
+from services.end_state import EndState, reject_word
 from services.session import Frame
 from ui.scene import COASTING_LABEL, EXAGGERATION
 from ui.units import System, fmt_length, fmt_speed, si_text
@@ -33,22 +36,81 @@ def _row(key: str, label: str, text: str, si: float | None = None, extra: str = 
     )
 
 
-def advisory_block(advisory: str) -> str:
-    """The GO / NO-GO advisory: a word and a symbol, colour only as a second cue."""
-    if advisory.startswith("NO-GO"):
-        sym, bg = "&#x2716; STOP", "#c62828"  # heavy X
-    elif advisory.startswith("GO") and "SHORT" in advisory:
-        sym, bg = "&#x26A0; CONTINUE", "#ef6c00"  # warning sign
-    elif advisory.startswith("GO"):
-        sym, bg = "&#x2714; CONTINUE", "#2e7d32"  # heavy check
-    else:
-        sym, bg = "&#x2014; not judging", "#616161"
+def _writers(system: System) -> tuple[Callable[[float], str], Callable[[float], str]]:
+    """The speed and length writers of a display's units, for the end state's words."""
+    return (lambda v: fmt_speed(v, system)), (lambda x: fmt_length(x, system))
+
+
+def advisory_words(f: Frame, system: System) -> str:
+    """The advisory as the box reads it: the monitor's text, "not judging: <why>" when it
+    says nothing; on a reject its NO-GO without the acceleration check's words (the
+    braking itself is below the card: the stop is the pilot's or the automation's)."""
+    if f.advisory == ADVISORY_TEXT[NOT_JUDGING]:
+        why = si_text(f.judging_note, system)
+        return f"not judging: {why}" if why else "not judging"
+    if f.rejected_by and f.advisory == ADVISORY_TEXT[NO_GO_DEFICIT]:
+        return ADVISORY_TEXT[NO_GO]
+    return f.advisory
+
+
+END_STYLE = {
+    "ok": ("&#x2714;", "#2e7d32"),  # heavy check
+    "stopped": ("&#x25A0;", "#1565c0"),  # black square: at rest
+    "none": ("&#x2014;", "#616161"),
+    "bad": ("&#x2716;", "#c62828"),  # heavy X
+}
+"""The end state's symbol and colour by severity (services.end_state.EndState.severity)."""
+
+
+def _box(
+    element: str, data: str, bg: str, head: str, sym: str, second: str, outcome: str = ""
+) -> str:
+    end = f' data-outcome="{html.escape(outcome)}"' if outcome else ""
+    line2 = (
+        f"<div id='{element}-second' style='font-size:0.7em;font-weight:400'>"
+        f"{html.escape(second)}</div>"
+        if second
+        else ""
+    )
     return (
-        f'<div id="ro-advisory" data-advisory="{html.escape(advisory)}" '
+        f'<div id="{element}" data-advisory="{html.escape(data)}"{end} '
         f'style="background:{bg};color:#fff;font-size:1.25em;font-weight:700;'
         f'padding:4px 8px;border-radius:4px;margin:2px 0">'
-        f"{html.escape(advisory)} <span style='font-size:0.8em'>{sym}</span></div>"
+        f"<span id='{element}-head'>{html.escape(head)}</span> "
+        f"<span style='font-size:0.8em'>{sym}</span>{line2}</div>"
     )
+
+
+def advisory_block(
+    f: Frame, system: System, end: EndState | None = None, element: str = "ro-advisory"
+) -> str:
+    """The annunciator: the GO / NO-GO advisory (a word and a symbol, colour only as a second
+    cue, "not judging: <why>"); on a reject who rejected, the advisory beneath; once the run
+    has ended the end state in words (end), the last advisory a smaller second line."""
+    if end is not None:
+        sym, bg = END_STYLE[end.severity]
+        return _box(
+            element,
+            f.advisory,
+            bg,
+            end.text(*_writers(system)),
+            sym,
+            f"advisory at the end: {advisory_words(f, system)}",
+            end.outcome,
+        )
+    words = advisory_words(f, system)
+    if f.rejected_by:
+        head = reject_word(f.rejected_by, done=f.phase == "stopped")
+        return _box(element, f.advisory, "#c62828", head, "&#x2716; STOP", f"advisory: {words}")
+    if words.startswith("NO-GO"):
+        sym, bg = "&#x2716; STOP", "#c62828"  # heavy X
+    elif words.startswith("GO") and "SHORT" in words:
+        sym, bg = "&#x26A0; CONTINUE", "#ef6c00"  # warning sign
+    elif words.startswith("GO"):
+        sym, bg = "&#x2714; CONTINUE", "#2e7d32"  # heavy check
+    else:
+        sym, bg = "&#x2014;", "#616161"
+    return _box(element, f.advisory, bg, words, sym, "")
 
 
 def coasting_block(f: Frame, element_id: str = "ro-coasting") -> str:
@@ -96,9 +158,11 @@ def readout_html(
     speeds: dict[str, float] | None = None,
     replay: bool = False,
     card: tuple[str, tuple[str, ...]] = ("no card", ()),
+    end: EndState | None = None,
 ) -> str:
     """The panel's live indicator numbers for one frame (see static_html for the rest); card:
-    the takeoff data's verdict and notes (`TakeoffData.verdict`, `.notes`)."""
+    the takeoff data's verdict and notes (`TakeoffData.verdict`, `.notes`); end: how the run
+    ended, once it has (the annunciator says it)."""
     parts = [f'<div id="ro" data-state="{state}" style="font-size:0.92em">']
     speed = "full speed" if acceleration_text == "max" else f"x{acceleration_text}"
     head = f"{state.upper()}" + (" (REPLAY)" if replay else "") + f" &middot; time {speed}"
@@ -107,7 +171,7 @@ def readout_html(
     if f is None:
         parts.append("<div>No run yet: press <b>Start takeoff</b>.</div>")
     else:
-        parts.append(advisory_block(f.advisory))
+        parts.append(advisory_block(f, system, end))
         parts.append(coasting_block(f))
         if f.callouts:
             parts.append(
@@ -175,12 +239,13 @@ def readout_html(
     return "".join(parts)
 
 
-def static_html(summary: dict[str, Any] | None, system: System) -> str:
-    """What changes only between runs: the after-run table, the scale note, the disclaimer.
+def static_html(summary: dict[str, Any] | None, system: System, end: EndState | None = None) -> str:
+    """What changes only between runs: the after-run table (end: its outcome in words), the
+    scale note, the disclaimer.
 
     Kept apart from the live numbers so that the 30 Hz updates carry only what moves.
     """
-    parts = [after_run_html(summary, system)] if summary is not None else []
+    parts = [after_run_html(summary, system, end)] if summary is not None else []
     parts.append(
         f"<div style='font-size:0.8em;color:#555;margin-top:3px'>Heights on the profile are drawn "
         f"x{EXAGGERATION:.0f} (vertical exaggeration).</div>"
@@ -191,15 +256,17 @@ def static_html(summary: dict[str, Any] | None, system: System) -> str:
     return "".join(parts)
 
 
-def after_run_html(s: dict[str, Any], system: System) -> str:
-    """The outcome and the true points beside the predicted ones, after a run."""
+def after_run_html(s: dict[str, Any], system: System, end: EndState | None = None) -> str:
+    """The outcome in words (end; its plain name without one) and the true points beside the
+    predicted ones, after a run."""
     out = s.get("outcome") or "-"
+    words = end.text(*_writers(system)) if end is not None else out.replace("_", " ")
     name = str(s.get("aircraft") or "")
     rows = [
         _row("aircraft", "aircraft", f"{name}: {aircraft_type(name).speeds_status}")
         if name
         else "",
-        _row("outcome", "Outcome", f"{out}"),
+        _row("outcome", "Outcome", words),
         _row(
             "tvv_final",
             "X_TVV predicted",
@@ -291,15 +358,17 @@ def pilot_html(
     system: System,
     speeds: dict[str, float] | None,
     card: tuple[str, tuple[str, ...]] = ("no card", ()),
+    end: EndState | None = None,
 ) -> str:
-    """The trainee's view in the Pilot tab: airspeed against V1 / VR / V2, advisory, callout;
-    the data card's word on the runway when it has one (card: verdict and notes)."""
+    """The trainee's view in the Pilot tab: airspeed against V1 / VR / V2, the annunciator
+    (the end state once the run has ended: end), callout; the data card's word on the runway
+    when it has one (card: verdict and notes)."""
     if f is None:
         return "<div id='pilot-ro'>Start pilot mode, then open the throttle.</div>"
     sp = " / ".join(fmt_speed(speeds[k], system) for k in ("v1", "vr", "v2")) if speeds else "-"
     call = html.escape(f.callouts[-1]) if f.callouts else "&nbsp;"
     return (
-        f"<div id='pilot-ro'>{advisory_block(f.advisory)}{coasting_block(f, 'pilot-coasting')}"
+        f"<div id='pilot-ro'>{advisory_block(f, system, end, 'pilot-advisory')}{coasting_block(f, 'pilot-coasting')}"
         f"{card_block(*card, system, element_id='pilot-card')}"
         f"<div style='font-size:1.6em;font-weight:700' id='pilot-cas'>"
         f"{fmt_speed(max(f.cas_mps, 0.0), system)}</div>"

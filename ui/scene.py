@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 import viser
 
+from services.end_state import EndState, reject_word
 from services.session import Frame
 from ui.units import System, fmt_length, length_unit, runway_ticks
 
@@ -29,6 +30,13 @@ AMBER = (220, 140, 0)
 RED = (200, 30, 30)
 BLUE = (30, 90, 200)
 PURPLE = (130, 60, 170)
+MAGENTA = (200, 0, 140)  # the end marker of a bad outcome: not the obstacle's red
+END_COLORS = {"ok": GREEN, "stopped": BLUE, "bad": MAGENTA, "none": DARK}
+"""The end marker's colour by the end state's severity."""
+END_MARK_M = 30.0
+"""Half size of the end marker's cross, scene m."""
+END_MAST_M = 320.0
+"""The end marker's mast above its cross (its label over the aircraft's own), scene m."""
 COASTING_LABEL = "POSITION COASTING \u2014 no satellite fix"
 """Over the aircraft while its position coasts without satellite fixes (ui/readout.py's cue)."""
 
@@ -129,6 +137,12 @@ class IndicatorScene:
             )
             self.markers[name].visible = False
             self.marker_labels[name].visible = False
+        self.end_marker: Any = None  # the outcome's own marker, once a run has ended
+        self.end_label = scene.add_label(
+            f"{prefix}/end_label", "", anchor="bottom-center", font_screen_scale=1.0
+        )
+        self.end_label.visible = False
+        self._end_drawn: tuple[Any, ...] | None = None
         self.trail = scene.add_line_segments(
             f"{prefix}/trail",
             np.zeros((1, 2, 3), dtype=np.float32),
@@ -259,6 +273,7 @@ class IndicatorScene:
         for h in self.marker_labels.values():
             h.visible = False
         self.trail.visible = False
+        self.set_end(None, system)
 
     # --- the moving parts ---------------------------------------------------------------------
     def _marker(self, name: str, x_m: float | None, text: str) -> None:
@@ -271,19 +286,63 @@ class IndicatorScene:
         label.text = text
         line.visible = label.visible = True
 
+    def set_end(self, end: EndState | None, system: System) -> None:
+        """The outcome's own marker: a cross where the run ended (the strike on the obstacle
+        top, the stop of a reject, the excursion or overrun point, the obstacle passed) on a
+        mast, with a short label; hidden without an end state."""
+        key = None if end is None else (end, system)
+        if key == self._end_drawn:
+            return
+        self._end_drawn = key
+        if end is None:
+            if self.end_marker is not None:
+                self.end_marker.visible = False
+            self.end_label.visible = False
+            return
+        zt = z_of(max(end.h_m, 0.0))
+        top = zt + END_MAST_M
+        d = END_MARK_M
+        pts = np.array(
+            [
+                [[0.0, 0.0, 0.0], [0.0, 0.0, top]],
+                [[-d, 0.0, zt - d], [d, 0.0, zt + d]],
+                [[-d, 0.0, zt + d], [d, 0.0, zt - d]],
+            ],
+            dtype=np.float32,
+        )
+        self.end_marker = self.scene.add_line_segments(
+            f"{self.p}/end_marker",
+            pts,
+            END_COLORS[end.severity],
+            thickness=4.0,
+            thickness_units="screen",
+            position=(end.x_m, -1.0, 0.0),
+        )
+        self.end_label.position = (end.x_m, 0.0, top + 2.0)
+        self.end_label.text = end.label(lambda x: fmt_length(x, system))
+        self.end_label.visible = True
+
     def update(
         self,
         f: Frame,
         system: System,
         truth: dict[str, Any] | None = None,
+        end: EndState | None = None,
     ) -> None:
-        """Move the symbol and the markers to a frame (truth: after the run, the true points)."""
+        """Move the symbol and the markers to a frame (truth: after the run, the true points;
+        end: how it ended, its own marker)."""
+        self.set_end(end, system)
         self.symbol.position = (f.x_m, 0.0, z_of(max(f.h_m, 0.0)) + 2.0)
         self.symbol.wxyz = pitch_wxyz(f.theta_deg)
         self.advisory_label.position = (f.x_m, 0.0, z_of(max(f.h_m, 0.0)) + 40.0)
         # the coasting cue is the advisory label's top line: one block, never over the advisory
         lines = [COASTING_LABEL] if f.coasting else []
-        lines += [f.advisory] if f.advisory != "-" else []
+        if end is not None:  # the end in words, never the last advisory against it
+            lines.append(end.word)
+        elif f.rejected_by:
+            lines.append(reject_word(f.rejected_by, done=f.phase == "stopped"))
+        else:
+            lines += [f.advisory] if f.advisory != "-" else []
         self.advisory_label.text = "\n".join(lines)
         self.callout_label.position = (f.x_m, 0.0, z_of(max(f.h_m, 0.0)) - 12.0)
         self.callout_label.text = f.callouts[-1] if f.callouts else ""
@@ -317,9 +376,10 @@ class IndicatorScene:
 
     def label_texts(self) -> list[str]:
         """The texts of the labels the scene shows now: the fixed ones (obstacle, ticks, axis,
-        commanded altitude), the markers' and the aircraft's advisory and callout."""
+        commanded altitude), the markers', the aircraft's advisory and callout, the end's."""
         labels = [h for h in self._static if isinstance(h, viser.LabelHandle)]
         labels += [*self.marker_labels.values(), self.advisory_label, self.callout_label]
+        labels.append(self.end_label)
         return [h.text for h in labels if h.visible and h.text]
 
     def set_trail(self, trail_xz: np.ndarray | None) -> None:
