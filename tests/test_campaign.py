@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from dynamics.scenario import Scenario
+from dynamics.scenario import Scenario, default_cg_mac
 from dynamics.scenario_input import derive
 from predictors.statistics import (
     bootstrap_moments,
@@ -341,7 +341,12 @@ def test_thrust_scatter_is_delivered_and_shortens_the_roll() -> None:
         sim = new_takeoff(
             derive(
                 Scenario(),
-                {"aircraft": aircraft, "mass.gross_kg": mass_kg, "engines.thrust_factor": k},
+                {
+                    "aircraft": aircraft,
+                    "mass.gross_kg": mass_kg,
+                    "mass.cg_mac": default_cg_mac(aircraft),  # inside the type's CG range
+                    "engines.thrust_factor": k,
+                },
             )
         )
         while sim.advance(30) and sim.state is not None and sim.state.cas_mps < 30.0:
