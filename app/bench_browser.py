@@ -25,12 +25,15 @@ BROWSER_KEYS = (
     "browser_cost_vs_stand_fraction",
     "ui_updates_per_s",
     "ui_updates_per_s_x8",
+    "display_updates_per_s_x1",
     "publish_ticks_per_s",
 )
 """The figures `browser_bench` adds to `python -m app bench` (null, with a note, when skipped)."""
 
-BROWSER_COST_LIMIT = 0.20
+BROWSER_COST_LIMIT = 0.15
 """The issue's bound: the browser may cost the simulation at most this fraction of its speed."""
+DISPLAY_RATE_BOUND_HZ = 28.0
+"""The issue's bound: the cockpit display's median update rate at x1, counted in the page, Hz."""
 
 PANEL_TIMEOUT_S = 60.0
 PAGE_SETTLE_S = 1.0
@@ -193,11 +196,25 @@ def _quiet_stdout() -> Any:
     return contextlib.redirect_stdout(sys.stderr)
 
 
+def per_second_rate(times_s: list[float], t0_s: float, t1_s: float) -> float:
+    """The median count of events per whole second of wall clock between t0_s and t1_s, /s."""
+    n = int(t1_s - t0_s)
+    if n < 1:
+        return math.nan
+    counts = [0] * n
+    for t in times_s:
+        k = int(t - t0_s)
+        if 0 <= k < n and t <= t1_s:
+            counts[k] += 1
+    return float(statistics.median(counts))
+
+
 def browser_bench(
     sc: Scenario,
     seconds: float = 12.0,
     rounds: int = 4,
     x8_seconds: float = 1.5,
+    x1_seconds: float = 3.0,
     stand_realtime_factor: float | None = None,
 ) -> dict[str, Any]:
     """The live session's speed headless and with one real browser connected, and the UI rate.
@@ -238,6 +255,7 @@ def browser_bench(
     ratios: list[float] = []
     ui_full: list[float] = []
     ui_x8: list[float] = []
+    display_x1: list[float] = []
     ticks: list[float] = []
     cpu_h: list[dict[str, float]] = []
     cpu_b: list[dict[str, float]] = []
@@ -286,6 +304,18 @@ def browser_bench(
                         if msg:
                             raise RuntimeError(f"the stand refused to start: {msg}")
 
+                    # x1: the cockpit display's rate, counted in the page, per second
+                    sess_b.set_acceleration(1.0)
+                    start_b()
+                    time.sleep(0.5)
+                    v0 = time.time()
+                    time.sleep(x1_seconds)
+                    v1 = time.time()
+                    sess_b.set_acceleration(math.inf)
+                    if not sess_b.wait_finished(RUN_TIMEOUT_S):
+                        raise RuntimeError("the x1 takeoff did not finish")
+                    shown = [t / 1000.0 for t in page.evaluate("window.__cockpit.updates")]
+                    display_x1.append(per_second_rate(shown, v0, v1))
                     # x8: the UI rate at an acceleration the operator watches
                     sess_b.set_acceleration(8.0)
                     start_b()
@@ -344,6 +374,8 @@ def browser_bench(
         "browser_cost_vs_stand_fraction": round(1.0 - with_b / stand_realtime_factor, 3),
         "ui_updates_per_s": round(med(ui_full), 1),
         "ui_updates_per_s_x8": round(med(ui_x8), 1),
+        "display_updates_per_s_x1": round(med(display_x1), 1),
+        "display_rate_bound_hz": DISPLAY_RATE_BOUND_HZ,
         "publish_ticks_per_s": round(med(ticks), 1),
         "browser_cost_limit": BROWSER_COST_LIMIT,
         "browser_rounds": rounds,

@@ -15,7 +15,7 @@ from app.inputs import build_scenario
 
 def test_browser_bench_figures_are_sane() -> None:
     sc = build_scenario("table1_090t_comfortable", [])
-    out = browser_bench(sc, seconds=1.0, rounds=1, x8_seconds=1.0)
+    out = browser_bench(sc, seconds=1.0, rounds=1, x8_seconds=1.0, x1_seconds=1.5)
     for k in BROWSER_KEYS:
         assert k in out, k
         assert isinstance(out[k], float) and math.isfinite(out[k]), (k, out[k])
@@ -24,6 +24,7 @@ def test_browser_bench_figures_are_sane() -> None:
         "realtime_factor_with_browser",
         "ui_updates_per_s",
         "ui_updates_per_s_x8",
+        "display_updates_per_s_x1",
         "publish_ticks_per_s",
     ):
         assert out[k] > 0.0, (k, out[k])

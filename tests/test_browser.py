@@ -15,7 +15,16 @@ from typing import Any
 
 import numpy as np
 import pytest
-from browser_steps import ROOT, UI_WAIT_MS, choose, open_page, set_number, shot, tab
+from browser_steps import (
+    ROOT,
+    UI_WAIT_MS,
+    choose,
+    open_page,
+    open_throttle_until,
+    set_number,
+    shot,
+    tab,
+)
 from playwright.sync_api import expect
 
 from dynamics.scenario import Scenario
@@ -199,21 +208,7 @@ def test_pilot_mode_reject_and_debrief(browser: Any, stand: StandServer) -> None
     """A trainee opens the throttle at x1, rejects early, and reads the debrief."""
     page = open_page(browser, stand)
     tab(page, "Pilot")
-    page.get_by_role("button", name="Start pilot mode (x1)").click()
-    # the start sets every throttle to 0 once the run is up: open it after that
-    expect(page.get_by_text("pilot mode: set the throttle")).to_be_attached(timeout=UI_WAIT_MS)
-    page.wait_for_timeout(500)
-    slider = page.get_by_role("slider").first
-    slider.focus()
-    slider.press("End")
-    t0 = time.monotonic()
-    while time.monotonic() - t0 < 30:
-        run = stand.session.run
-        if run is not None and run.frames and run.frames[-1].cas_mps > 15.0:
-            break
-        page.wait_for_timeout(200)
-    else:
-        pytest.fail("the trainee's throttle did not move the aircraft")
+    open_throttle_until(page, stand, 15.0, 30)
     page.get_by_role("button", name="Reject").click()
     t0 = time.monotonic()
     while stand.session.run is not None and not stand.session.run.done:

@@ -11,7 +11,17 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from browser_steps import ROOT, UI_WAIT_MS, choose, open_page, shot, tab
+from browser_steps import (
+    ROOT,
+    UI_WAIT_MS,
+    choose,
+    display_overlaps,
+    display_texts,
+    open_page,
+    open_throttle_until,
+    shot,
+    tab,
+)
 from playwright.sync_api import Page, expect
 
 from dynamics.scenario import Scenario
@@ -35,12 +45,6 @@ def stand(tmp_path: Path) -> Iterator[StandServer]:
     app.close()
 
 
-def _scene_labels(stand: StandServer) -> list[str]:
-    """The texts the only browser's 3D view shows now."""
-    (view,) = stand.views.values()
-    return view.indicator.scene.label_texts()
-
-
 def _run_to_the_end(page: Page, stand: StandServer) -> dict[str, Any]:
     """Start the takeoff at full speed and wait for the after-run table; the summary."""
     choose(page, "Time acceleration", "max")
@@ -48,7 +52,6 @@ def _run_to_the_end(page: Page, stand: StandServer) -> dict[str, Any]:
     expect(page.locator("#ro-after")).to_be_visible(timeout=90_000)
     run = stand.session.run
     assert run is not None and run.result is not None and run.end is not None
-    page.wait_for_timeout(800)  # the 3D view follows at a few Hz
     return run.result.summary
 
 
@@ -65,9 +68,10 @@ def _check_end(page: Page, stand: StandServer, words: str, label: str, name: str
     expect(page.locator("#ro-advisory-second")).to_contain_text("advisory at the end:")
     assert "CONTINUE" not in box and "STOP" not in box.replace("STOPPED", ""), box
     deadline = time.monotonic() + 10.0
-    while label not in _scene_labels(stand):
-        assert time.monotonic() < deadline, (label, _scene_labels(stand))
+    while not any(label in text for text in display_texts(page)):  # the cockpit display's
+        assert time.monotonic() < deadline, (label, display_texts(page))
         page.wait_for_timeout(200)
+    assert not display_overlaps(page), display_overlaps(page)  # the end's marker among the rest
     shot(page, name)
 
 
@@ -142,23 +146,13 @@ def test_trainee_reject_is_named_the_pilot_s(browser: Any, stand: StandServer) -
     it stopped, never 'acceleration below the card'; a STOPPED marker."""
     page = open_page(browser, stand)
     tab(page, "Pilot")
-    page.get_by_role("button", name="Start pilot mode (x1)").click()
-    expect(page.get_by_text("pilot mode: set the throttle")).to_be_attached(timeout=UI_WAIT_MS)
-    expect(page.locator("#pilot-advisory-head")).to_have_text(
-        "not judging: takeoff thrust not set", timeout=UI_WAIT_MS
-    )
-    page.wait_for_timeout(500)
-    slider = page.get_by_role("slider").first
-    slider.focus()
-    slider.press("End")
-    t0 = time.monotonic()
-    while time.monotonic() - t0 < 40:
-        run = stand.session.run
-        if run is not None and run.frames and run.frames[-1].cas_mps > 35.0:
-            break
-        page.wait_for_timeout(200)
-    else:
-        pytest.fail("the trainee's throttle did not move the aircraft")
+
+    def not_judging_yet() -> None:
+        expect(page.locator("#pilot-advisory-head")).to_have_text(
+            "not judging: takeoff thrust not set", timeout=UI_WAIT_MS
+        )
+
+    open_throttle_until(page, stand, 35.0, 40, not_judging_yet)
     page.get_by_role("button", name="Reject").click()
     expect(page.locator("#pilot-advisory-head")).to_have_text(
         "REJECT BY THE PILOT", timeout=UI_WAIT_MS

@@ -16,8 +16,10 @@ from browser_steps import (
     ROOT,
     UI_WAIT_MS,
     choose,
+    display_texts,
     open_folders,
     open_page,
+    open_throttle_until,
     set_number,
     shot,
     tab,
@@ -50,35 +52,15 @@ def _wait_done(stand: StandServer, page: Page, limit_s: float) -> None:
         page.wait_for_timeout(300)
 
 
-def _scene_labels(stand: StandServer) -> list[str]:
-    """The texts the only browser's 3D view shows now."""
-    (view,) = stand.views.values()
-    return view.indicator.scene.label_texts()
-
-
 def test_one_unit_choice_in_debrief_after_run_reason_callouts_and_scene(
     browser: Any, stand: StandServer
 ) -> None:
     """A trainee's rejected takeoff read in km/h, then in kt/ft; an obstacle strike read in
     kt/ft: the debrief, the after-run table, the outcome reason, the callouts, the charts and
-    the 3D view's labels all speak the browser's unit, no other."""
+    the cockpit display's labels all speak the browser's unit, no other."""
     page = open_page(browser, stand)
     tab(page, "Pilot")
-    page.get_by_role("button", name="Start pilot mode (x1)").click()
-    # the start sets every throttle to 0 once the run is up: open it after that
-    expect(page.get_by_text("pilot mode: set the throttle")).to_be_attached(timeout=UI_WAIT_MS)
-    page.wait_for_timeout(500)
-    slider = page.get_by_role("slider").first
-    slider.focus()
-    slider.press("End")
-    t0 = time.monotonic()
-    while time.monotonic() - t0 < 30:
-        run = stand.session.run
-        if run is not None and run.frames and run.frames[-1].cas_mps > 12.0:
-            break
-        page.wait_for_timeout(200)
-    else:
-        pytest.fail("the trainee's throttle did not move the aircraft")
+    open_throttle_until(page, stand, 12.0, 30)
     page.get_by_role("button", name="Reject").click()
     _wait_done(stand, page, 60)
     debrief = page.get_by_text("Outcome: rejected takeoff").locator("xpath=ancestor::ul[1]")
@@ -119,20 +101,20 @@ def test_one_unit_choice_in_debrief_after_run_reason_callouts_and_scene(
     after = page.locator("#ro-after")
     expect(after).to_have_attribute("data-outcome", "obstacle_strike", timeout=60_000)
     expect(reason).to_contain_text("ft below the obstacle top", timeout=UI_WAIT_MS)
-    page.wait_for_timeout(800)  # the charts and the 3D view follow at 5 Hz
+    page.wait_for_timeout(800)  # the charts follow at 5 Hz
     texts = {
         "reason": reason.inner_text(),
         "after the run": after.inner_text(),
         "readout": page.locator("#ro").inner_text(),
         "callout": page.locator("#ro-callout").inner_text(),
         "charts": " | ".join(page.locator(".u-title").all_inner_texts()),
-        "scene": " | ".join(_scene_labels(stand)),
+        "display": " | ".join(display_texts(page)),
     }
     for where, text in texts.items():
         assert "km/h" not in text and not METRES.search(text), (where, text)
     assert "kt" in texts["charts"] and "ft" in texts["charts"], texts["charts"]
-    assert "OBSTACLE 984 ft high" in texts["scene"], texts["scene"]
-    assert "distance from the brake release, ft" in texts["scene"]
+    assert "OBSTACLE 984 ft at" in texts["display"], texts["display"]
+    assert "distance from the brake release, ft" in texts["display"]
     shot(page, "i17_units_kt_strike")
 
     choose(page, "Units", "km/h / m")  # and back: the same texts in km/h and m
@@ -142,11 +124,11 @@ def test_one_unit_choice_in_debrief_after_run_reason_callouts_and_scene(
         "after the run": after.inner_text(),
         "readout": page.locator("#ro").inner_text(),
         "charts": " | ".join(page.locator(".u-title").all_inner_texts()),
-        "scene": " | ".join(_scene_labels(stand)),
+        "display": " | ".join(display_texts(page)),
     }
     for where, text in texts.items():
         assert " kt" not in text and " ft" not in text, (where, text)
-    assert "OBSTACLE 300 m high" in texts["scene"], texts["scene"]
+    assert "OBSTACLE 300 m at" in texts["display"], texts["display"]
 
 
 def _refused(page: Page, key: str) -> Any:

@@ -19,7 +19,7 @@ from dynamics.scenario_input import derive
 from services.library import ScenarioLibrary
 from services.takeoff_run import run_scenario
 from ui.indicator_view import COAST_LABEL, NAV_IDEAL, NAV_TITLE
-from ui.scene import COASTING_LABEL
+from ui.profile import COASTING_LABEL
 from ui.stand import StandServer
 
 DROPOUT_START_S = 10.0

@@ -14,86 +14,23 @@ reads "1e12" as 112).
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping
-from typing import Any, Protocol
+from collections.abc import Callable
+from typing import Any
 
 import viser
 
-from dynamics.scenario import Scenario
 from dynamics.scenario_input import ScenarioError, load_scenario
-from services.library import ScenarioLibrary
-from services.session import LiveRun, StandSession
-from ui.fields import Draft, FieldSpec, number_text, shows
+from services.session import LiveRun
+from ui.fields import FieldSpec, number_text, shows
 from ui.indicator_view import IndicatorView
-from ui.operator_role import OperatorRole
 from ui.page import PAGE_STYLE, link_labels
 from ui.readout import pilot_html, readout_html, static_html
 from ui.snapshot import Snapshot
-from ui.stats_panel import StatsController, StatsView
+from ui.stand_api import Stand
+from ui.stats_panel import StatsView
 from ui.units import SYSTEM_LABELS, System
 
 ACCELERATIONS = ("1", "2", "4", "8", "16", "32", "64", "128", "max")
-
-
-class Stand(Protocol):
-    """What a browser's panel uses of the stand (ui/stand.py's `StandServer`)."""
-
-    loaded_name: str
-    replay_t: float | None  # None: live; else the replayed run's time, s
-    replay_playing: bool
-
-    @property
-    def role(self) -> OperatorRole:
-        """Which browser operates."""
-
-    @property
-    def session(self) -> StandSession:
-        """The live session running the takeoffs."""
-
-    @property
-    def library(self) -> ScenarioLibrary | None:
-        """The scenario files (shipped and the user's), if any."""
-
-    @property
-    def stats(self) -> StatsController:
-        """The Statistics tab's campaigns."""
-
-    @property
-    def fields(self) -> list[FieldSpec]:
-        """The Scenario tab's controls, in their order."""
-
-    @property
-    def draft(self) -> Draft:
-        """The scenario being edited, with its problems."""
-
-    @property
-    def job_text(self) -> str:
-        """The coefficient search's message."""
-
-    @property
-    def views(self) -> Mapping[int, ClientView]:
-        """Every connected browser's panel by client id."""
-
-    def debrief_lines(self, system: System) -> list[str]:
-        """The last pilot-mode run's debrief, as sentences for the trainee in a browser's units."""
-
-    def start(self, manual: bool = False) -> str:
-        """Start a run of the draft; an error message when it cannot start ("" when started)."""
-
-    def replay_run(self) -> LiveRun | None:
-        """The run a replay shows."""
-
-    def edit(self, spec: FieldSpec, value: Any) -> None:
-        """Apply one control's value to the draft and validate it."""
-
-    def set_draft(self, sc: Scenario, name: str | None = None) -> None:
-        """Replace the draft by a scenario."""
-
-    def refresh_file_lists(self) -> None:
-        """Show the library's present files in every panel."""
-
-    def start_search(self, kind: str) -> None:
-        """Start a coefficient search on the draft in the background."""
 
 
 class ClientView:
@@ -137,8 +74,12 @@ class ClientView:
             "Units", [SYSTEM_LABELS[k] for k in ("si", "pilot")], initial_value=SYSTEM_LABELS["si"]
         )
         self.units.on_update(self._on_units)
-        self.follow_cb = g.add_checkbox("Camera follows the aircraft", True)
+        self.follow_cb = g.add_checkbox("Display follows the aircraft", True)
         self.follow_cb.on_update(self._on_follow)
+        self.view_3d_cb = g.add_checkbox(
+            "3D view", False, hint="the perspective 3D view in place of the cockpit display"
+        )
+        self.view_3d_cb.on_update(self._on_3d)
         tabs = g.add_tab_group()
         run_tab = tabs.add_tab("Run", viser.Icon.PLAYER_PLAY)
         sc_tab = tabs.add_tab("Scenario", viser.Icon.ADJUSTMENTS)
@@ -388,6 +329,7 @@ class ClientView:
             deb = self._debrief_text()
             if self.debrief_md.content != deb:
                 self.debrief_md.content = deb
+            self.indicator.draw_display(snap, app.draft.scenario, self.system)
         full_speed = math.isinf(app.session.acceleration)
         self.indicator.draw(snap, app.draft.scenario, self.system, full_speed)
 
@@ -451,6 +393,11 @@ class ClientView:
     def _on_follow(self, e: Any) -> None:
         self.indicator.follow = bool(self.follow_cb.value)
         if not self.indicator.follow:
+            self.indicator.init_camera(None, self.app.draft.scenario)
+
+    def _on_3d(self, e: Any) -> None:
+        self.indicator.set_3d(bool(self.view_3d_cb.value))
+        if self.indicator.show_3d:
             self.indicator.init_camera(None, self.app.draft.scenario)
 
     def _on_start(self, e: Any) -> None:

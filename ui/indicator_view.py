@@ -1,8 +1,10 @@
-"""One browser's indicator: the 3D view of the takeoff, the height and airspeed charts, the camera.
+"""One browser's indicator: the cockpit display, the 3D view, the height and airspeed charts.
 
-Each browser has its own (its units, its camera); the panel (ui/client_view.py) owns one and
-hands it every publish tick's `Snapshot`. The 3D view is redrawn less often than the panel
-(15 Hz, about 4 Hz at full speed) and the charts and trajectory less often still (5 Hz).
+Each browser has its own (its units, its view); the panel (ui/client_view.py) owns one and
+hands it every publish tick's `Snapshot`. The cockpit display (ui/cockpit.py) is fed every
+tick in the panel's own batch, so both show the same moment; the 3D view (off unless asked
+for: it costs the most to draw) is redrawn less often than the panel (15 Hz, about 4 Hz at
+full speed) and the charts and trajectory less often still (5 Hz).
 After a run: the inertial unit's n_x against the truth, and in measured navigation mode the
 estimator against the truth (the X error, the ground speed and TAS, the mean wind), the
 stretch where the position coasted without satellite fixes shaded.
@@ -21,7 +23,17 @@ import viser.uplot as uplot
 
 from dynamics.scenario import Scenario
 from services.session import Frame, LiveRun
-from ui.scene import Geometry, IndicatorScene, z_of
+from ui.cockpit import (
+    DISPLAY_SCRIPT,
+    IDLE_TEXT,
+    CockpitFeed,
+    live_payload,
+    static_payload,
+    trail_payload,
+)
+from ui.page import run_script
+from ui.profile import Geometry, geometry_of
+from ui.scene import IndicatorScene, z_of
 from ui.snapshot import Snapshot
 from ui.units import (
     System,
@@ -44,33 +56,6 @@ CHART_POINTS = 300
 """Most points per chart series sent to a browser."""
 FOLLOW_WIDTH_M = 1800.0
 """Width of the runway shown around the aircraft by the following camera, m."""
-
-
-def geometry_of(run: LiveRun | None, sc: Scenario | None) -> Geometry:
-    """The indicator's fixed parts: from the run when there is one, else from the scenario."""
-    if run is not None:
-        sim = run.sim
-        prof = sim.pilot.profile
-        return Geometry(
-            tora_m=sim.x_end_m,
-            toda_m=sim.sc.airfield.toda_eff_m,
-            asda_m=sim.x_asda_m,
-            x_obstacle_m=sim.x_obs_m,
-            h_obstacle_m=sim.h_obs_m,
-            h_cmd_m=prof.h_final_m if prof is not None else None,
-        )
-    sc = sc or Scenario()
-    a = sc.airfield
-    return Geometry(
-        tora_m=a.tora_eff_m,
-        toda_m=a.toda_eff_m,
-        asda_m=a.asda_eff_m,
-        x_obstacle_m=a.tora_eff_m + sc.obstacle.distance_m,
-        h_obstacle_m=sc.obstacle.height_m,
-        h_cmd_m=sc.obstacle.height_m + sc.energy_control.altitude_margin_m
-        if sc.energy_control.enabled
-        else None,
-    )
 
 
 NX_WAITING = "n_x, g: measured against the truth after the run"
@@ -262,12 +247,21 @@ def _parked_frame() -> Frame:
 
 
 class IndicatorView:
-    """One browser's 3D indicator, its two charts and its camera."""
+    """One browser's indicator: the cockpit display, the 3D view, the charts and the camera.
+
+    Made before the rest of the panel: the display's feed elements are the panel's first,
+    outside every tab and folder, so that they stay in the page whichever tab is open."""
 
     def __init__(self, client: viser.ClientHandle) -> None:
         self.client = client
-        self.follow = True  # the camera follows the aircraft
+        self.follow = True  # the display (and the 3D view's camera) follows the aircraft
+        self.show_3d = False  # the 3D view instead of the cockpit display
+        self.feed = CockpitFeed(client.gui)
+        run_script(client, DISPLAY_SCRIPT)
+        self._display_tick = 0
+        self._trail_key: tuple[int, int] = (-1, -1)
         self.scene = IndicatorScene(client.scene)
+        self.scene.clear()  # the cockpit display first; the 3D view when asked for
         self.h_chart: Any = None  # the charts: made by add_charts, in the panel's layout
         self.v_chart: Any = None
         self.nx_chart: Any = None
@@ -291,6 +285,40 @@ class IndicatorView:
         self.v_chart = _chart(g, "Airspeed", "CAS", "#0d47a1")
         self.nx_chart = _nx_chart(g)
         self.nav_note, self.nav_motion, self.nav_wind = _nav_charts(g)
+
+    def draw_display(self, snap: Snapshot, draft: Scenario | None, system: System) -> None:
+        """Feed the cockpit display one publish tick: its fixed parts when they changed, the
+        frame every tick, the flown path every CHART_EVERY ticks and at the run's end."""
+        self._display_tick += 1
+        run, f = snap.run, snap.frame
+        speeds = None
+        if run is not None:
+            sp = run.sim.speeds
+            speeds = {"v1": sp.v1_mps, "vr": sp.vr_mps, "v2": sp.v2_mps}
+        geom = geometry_of(run, draft)
+        self.feed.push_static(static_payload(geom, system, speeds, self.follow, not self.show_3d))
+        if run is None or f is None:
+            live = live_payload(_parked_frame(), None, 0, snap.generation, system, None, None)
+            live["markers"] = []
+            live["ann"] = {
+                "head": IDLE_TEXT,
+                "sym": "",
+                "bg": "#3a414b",
+                "second": "",
+                "outcome": "",
+            }
+            self.feed.push_live(live)
+            return
+        final = snap.summary is not None
+        end = run.end if final else None
+        self.feed.push_live(
+            live_payload(f, run, snap.n_frames, snap.generation, system, snap.summary, end)
+        )
+        key = (snap.generation, snap.n_frames)
+        due = final or self._display_tick % CHART_EVERY == 0 or key[0] != self._trail_key[0]
+        if due and key != self._trail_key:
+            self._trail_key = key
+            self.feed.push_trail(trail_payload(run.frames[: snap.n_frames], snap.generation))
 
     def draw(
         self, snap: Snapshot, draft: Scenario | None, system: System, full_speed: bool
@@ -316,23 +344,30 @@ class IndicatorView:
         if not rebuild and (key == self._last_key or self._tick % every):
             return
         self._last_key = key
+        scene = self.show_3d
         with self.client.atomic():
             if rebuild:
                 self._gen, self._system_drawn, self._geom_drawn = snap.generation, system, geom
-                self.scene.build(geom, system)
+                if scene:
+                    self.scene.build(geom, system)
             if f is None or snap.run is None:
-                self.scene.update(_parked_frame(), system, None)
-                self.scene.set_trail(None)
+                if scene:
+                    self.scene.update(_parked_frame(), system, None)
+                    self.scene.set_trail(None)
                 return
             end = snap.run.end if snap.summary is not None else None
-            self.scene.update(f, system, snap.summary, end)
+            if scene:
+                self.scene.update(f, system, snap.summary, end)
             final = snap.summary is not None
             if rebuild or final or self._tick % CHART_EVERY == 0:
                 frames = snap.run.frames[: snap.n_frames]
                 idx = _decimate(len(frames), CHART_POINTS)
-                self.scene.set_trail(
-                    np.array([[frames[i].x_m, z_of(max(frames[i].h_m, 0.0)) + 2.0] for i in idx])
-                )
+                if scene:
+                    self.scene.set_trail(
+                        np.array(
+                            [[frames[i].x_m, z_of(max(frames[i].h_m, 0.0)) + 2.0] for i in idx]
+                        )
+                    )
                 self._charts(snap.run, frames, idx, system)
             if (snap.generation, final) != self._nx_drawn:
                 self._nx_drawn = (snap.generation, final)
@@ -340,6 +375,8 @@ class IndicatorView:
             if (snap.generation, final, system) != self._nav_drawn:
                 self._nav_drawn = (snap.generation, final, system)
                 self._nav_charts(snap.run if final else None, system)
+            if not scene:
+                return
             if self.follow and not final:
                 self._camera_to(f.x_m + 300.0, z_of(max(f.h_m, 0.0)) * 0.6 + 40.0)
             elif self.follow and not self._overview_shown:
@@ -347,6 +384,13 @@ class IndicatorView:
                 self._overview_shown = True
             if not final:
                 self._overview_shown = False
+
+    def set_3d(self, on: bool) -> None:
+        """Show the 3D view (on) or the cockpit display; the 3D view is rebuilt when shown."""
+        self.show_3d = on
+        self._gen = -1  # rebuild at the next tick
+        if not on:
+            self.scene.clear()
 
     def init_camera(self, run: LiveRun | None, draft: Scenario | None) -> None:
         """Show the whole takeoff: the run's runway, else the draft scenario's."""

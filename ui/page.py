@@ -11,6 +11,7 @@ PAGE_STYLE = (
     "[data-dock-strip][role=tablist], .mantine-Tabs-list {flex-wrap: nowrap !important}"
     "[data-dock-strip] > [role=tab] {font-weight: 500 !important; padding: 0 0.6em !important;"
     " flex-shrink: 1; min-width: 0}"
+    "div:has(> [data-cockpit-feed]) {display: none !important}"
 )
 """The tab bar on one row whichever tab is selected: every tab's label of one weight (the
 selected one is marked by its colour and underline), a little less padding, and a tab that
@@ -56,7 +57,12 @@ text box's input has no id, a slider's label points at its track): the first inp
 labelled by the label, a slider's number box "LABEL (value)"; inputs added later too."""
 
 
+def run_script(client: viser.ClientHandle, source: str) -> None:
+    """Run a script in one browser's page (viser's own message for page scripts)."""
+    client._websock_connection.queue_message(RunJavascriptMessage(source=source))
+
+
 def link_labels(client: viser.ClientHandle) -> None:
     """Run LABEL_SCRIPT in a browser's page (viser's own message for page scripts; it stays
     active for the page's life, labelling inputs as they appear)."""
-    client._websock_connection.queue_message(RunJavascriptMessage(source=LABEL_SCRIPT))
+    run_script(client, LABEL_SCRIPT)

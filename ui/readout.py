@@ -9,13 +9,15 @@ from __future__ import annotations
 import html
 import math
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any
 
 from dynamics.catalog import aircraft_type
 from predictors.advisory import ADVISORY_TEXT, NO_GO, NO_GO_DEFICIT, NOT_JUDGING
 from services.end_state import EndState, reject_word
 from services.session import Frame
-from ui.scene import COASTING_LABEL, EXAGGERATION
+from ui.profile import COASTING_LABEL
+from ui.scene import EXAGGERATION
 from ui.units import System, fmt_length, fmt_speed, si_text
 
 DISCLAIMER = (
@@ -81,27 +83,47 @@ def _box(
     )
 
 
-def advisory_block(
-    f: Frame, system: System, end: EndState | None = None, element: str = "ro-advisory"
-) -> str:
-    """The annunciator: the GO / NO-GO advisory (a word and a symbol, colour only as a second
-    cue, "not judging: <why>"); on a reject who rejected, the advisory beneath; once the run
-    has ended the end state in words (end), the last advisory a smaller second line."""
+@dataclass(frozen=True)
+class Annunciation:
+    """What the annunciator says at one moment: its headline, symbol (HTML entity), colour,
+    second line, the monitor's advisory it stands for and the run's outcome once ended."""
+
+    head: str
+    symbol: str
+    background: str
+    second: str
+    advisory: str
+    outcome: str = ""
+
+    def as_dict(self) -> dict[str, str]:
+        """The annunciation for a page (the symbol as its character, not an entity)."""
+        return {
+            "head": self.head,
+            "sym": html.unescape(self.symbol),
+            "bg": self.background,
+            "second": self.second,
+            "outcome": self.outcome,
+        }
+
+
+def annunciation(f: Frame, system: System, end: EndState | None = None) -> Annunciation:
+    """The annunciator's words for a frame: the GO / NO-GO advisory (a word and a symbol,
+    colour only as a second cue, "not judging: <why>"); on a reject who rejected, the advisory
+    beneath; once the run has ended the end state in words (end), the last advisory second."""
     if end is not None:
         sym, bg = END_STYLE[end.severity]
-        return _box(
-            element,
-            f.advisory,
-            bg,
+        return Annunciation(
             end.text(*_writers(system)),
             sym,
+            bg,
             f"advisory at the end: {advisory_words(f, system)}",
+            f.advisory,
             end.outcome,
         )
     words = advisory_words(f, system)
     if f.rejected_by:
         head = reject_word(f.rejected_by, done=f.phase == "stopped")
-        return _box(element, f.advisory, "#c62828", head, "&#x2716; STOP", f"advisory: {words}")
+        return Annunciation(head, "&#x2716; STOP", "#c62828", f"advisory: {words}", f.advisory)
     if words.startswith("NO-GO"):
         sym, bg = "&#x2716; STOP", "#c62828"  # heavy X
     elif words.startswith("GO") and "SHORT" in words:
@@ -110,7 +132,15 @@ def advisory_block(
         sym, bg = "&#x2714; CONTINUE", "#2e7d32"  # heavy check
     else:
         sym, bg = "&#x2014;", "#616161"
-    return _box(element, f.advisory, bg, words, sym, "")
+    return Annunciation(words, sym, bg, "", f.advisory)
+
+
+def advisory_block(
+    f: Frame, system: System, end: EndState | None = None, element: str = "ro-advisory"
+) -> str:
+    """The annunciator as a block of the panel (`annunciation`'s words)."""
+    a = annunciation(f, system, end)
+    return _box(element, a.advisory, a.background, a.head, a.symbol, a.second, a.outcome)
 
 
 def coasting_block(f: Frame, element_id: str = "ro-coasting") -> str:
@@ -247,8 +277,8 @@ def static_html(summary: dict[str, Any] | None, system: System, end: EndState | 
     """
     parts = [after_run_html(summary, system, end)] if summary is not None else []
     parts.append(
-        f"<div style='font-size:0.8em;color:#555;margin-top:3px'>Heights on the profile are drawn "
-        f"x{EXAGGERATION:.0f} (vertical exaggeration).</div>"
+        "<div style='font-size:0.8em;color:#555;margin-top:3px'>The cockpit display states its "
+        f"own height scale; the 3D view draws heights x{EXAGGERATION:.0f}.</div>"
     )
     parts.append(
         f"<div id='ro-disclaimer' style='font-size:0.8em;color:#555'>{html.escape(DISCLAIMER)}</div>"

@@ -8,7 +8,6 @@ Drawn for one client; the stand calls `update()` with the latest frame at its pu
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -16,6 +15,7 @@ import viser
 
 from services.end_state import EndState, reject_word
 from services.session import Frame
+from ui.profile import COASTING_LABEL, Geometry, indicator_markers
 from ui.units import System, fmt_length, length_unit, runway_ticks
 
 EXAGGERATION = 5.0
@@ -37,20 +37,6 @@ END_MARK_M = 30.0
 """Half size of the end marker's cross, scene m."""
 END_MAST_M = 320.0
 """The end marker's mast above its cross (its label over the aircraft's own), scene m."""
-COASTING_LABEL = "POSITION COASTING \u2014 no satellite fix"
-"""Over the aircraft while its position coasts without satellite fixes (ui/readout.py's cue)."""
-
-
-@dataclass(frozen=True)
-class Geometry:
-    """The fixed parts of the indicator for one scenario, runway coordinates (m)."""
-
-    tora_m: float
-    toda_m: float
-    asda_m: float
-    x_obstacle_m: float
-    h_obstacle_m: float
-    h_cmd_m: float | None
 
 
 def symbol_vertices() -> tuple[np.ndarray, np.ndarray]:
@@ -275,6 +261,18 @@ class IndicatorScene:
         self.trail.visible = False
         self.set_end(None, system)
 
+    def clear(self) -> None:
+        """Remove the fixed parts and hide the moving ones (the 3D view not shown)."""
+        for h in self._static:
+            h.remove()
+        self._static = []
+        self.geometry = None
+        for h in [*self.markers.values(), *self.marker_labels.values()]:
+            h.visible = False
+        for h in (self.symbol, self.trail, self.advisory_label, self.callout_label):
+            h.visible = False
+        self.set_end(None, self.system)
+
     # --- the moving parts ---------------------------------------------------------------------
     def _marker(self, name: str, x_m: float | None, text: str) -> None:
         line, label = self.markers[name], self.marker_labels[name]
@@ -332,6 +330,7 @@ class IndicatorScene:
         """Move the symbol and the markers to a frame (truth: after the run, the true points;
         end: how it ended, its own marker)."""
         self.set_end(end, system)
+        self.symbol.visible = self.advisory_label.visible = self.callout_label.visible = True
         self.symbol.position = (f.x_m, 0.0, z_of(max(f.h_m, 0.0)) + 2.0)
         self.symbol.wxyz = pitch_wxyz(f.theta_deg)
         self.advisory_label.position = (f.x_m, 0.0, z_of(max(f.h_m, 0.0)) + 40.0)
@@ -346,33 +345,12 @@ class IndicatorScene:
         self.advisory_label.text = "\n".join(lines)
         self.callout_label.position = (f.x_m, 0.0, z_of(max(f.h_m, 0.0)) - 12.0)
         self.callout_label.text = f.callouts[-1] if f.callouts else ""
-        if f.tvv_reached and f.x_tvv_m is not None:
-            self._marker("tvv", f.x_tvv_m, f"X_TVV {fmt_length(f.x_tvv_m, system)} REACHED")
-            self.markers["tvv"].colors = _colors(GREEN)
-        else:
-            x = f.x_dp_pred_m
-            on = math.isfinite(x) and f.phase in ("roll", "hold")
-            self._marker("tvv", x if on else None, f"X_TVV {fmt_length(x, system)} predicted")
-            self.markers["tvv"].colors = _colors(AMBER)
-        ground = f.phase in ("hold", "roll")
-        self._marker(
-            "v1",
-            f.xg_v1_m if ground and f.xg_v1_m > f.x_m else None,
-            f"XG_V1 {fmt_length(f.xg_v1_m, system)}",
-        )
-        self._marker(
-            "vr",
-            f.xg_vr_m if ground and f.xg_vr_m > f.x_m else None,
-            f"XG_Vr {fmt_length(f.xg_vr_m, system)}",
-        )
-        t = truth or {}
-        self._marker(
-            "true_dp",
-            t.get("x_dp_true_m"),
-            f"true decision point {fmt_length(t.get('x_dp_true_m'), system)}",
-        )
-        self._marker("true_v1", t.get("x_v1_m"), f"true V1 {fmt_length(t.get('x_v1_m'), system)}")
-        self._marker("true_vr", t.get("x_vr_m"), f"true VR {fmt_length(t.get('x_vr_m'), system)}")
+        shown = {m.key: m for m in indicator_markers(f, system, truth) if m.key != "end"}
+        for name in self.markers:
+            m = shown.get(name)
+            self._marker(name, m.x_m if m is not None else None, m.text if m is not None else "")
+            if m is not None and name == "tvv":
+                self.markers["tvv"].colors = _colors(GREEN if m.tone == "reached" else AMBER)
 
     def label_texts(self) -> list[str]:
         """The texts of the labels the scene shows now: the fixed ones (obstacle, ticks, axis,
