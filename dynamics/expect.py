@@ -12,12 +12,20 @@ from pydantic import Field, model_validator
 from dynamics.recording import Outcome
 from dynamics.strict import Strict
 
+FIGURE_LIMIT = 1.0e6
+"""The largest magnitude a bound of [expect] may state (every summary figure, SI, and the step
+count of the longest run, 288,000, lie well inside it)."""
+
 
 class Bound(Strict):
     """Accepted range of one summary figure, inclusive: min, max or both (SI, as the figure)."""
 
-    min: Annotated[float | None, Field(allow_inf_nan=False, description="lowest accepted")] = None
-    max: Annotated[float | None, Field(allow_inf_nan=False, description="highest accepted")] = None
+    min: Annotated[
+        float | None, Field(ge=-FIGURE_LIMIT, le=FIGURE_LIMIT, description="lowest accepted")
+    ] = None
+    max: Annotated[
+        float | None, Field(ge=-FIGURE_LIMIT, le=FIGURE_LIMIT, description="highest accepted")
+    ] = None
 
     @model_validator(mode="before")
     @classmethod

@@ -26,8 +26,17 @@ def _field(loc: tuple[Any, ...], root: type[BaseModel] | None = None) -> FieldIn
         if not fields or part not in fields:
             return None
         info = fields[part]
-        cls = info.annotation
+        cls = _model_of(info.annotation)
     return info
+
+
+def _model_of(annotation: Any) -> Any:
+    """The model class inside an optional table's annotation (`RandomFactor | None`), else the
+    annotation itself."""
+    models = [
+        a for a in typing.get_args(annotation) if isinstance(a, type) and issubclass(a, BaseModel)
+    ]
+    return models[0] if len(models) == 1 else annotation
 
 
 def field_range(
