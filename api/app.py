@@ -39,6 +39,7 @@ from api.errors import (
     BodySizeLimit,
     bad_input_response,
     format_request_errors,
+    problem,
     route_bounds,
 )
 from api.requests import CampaignRequest, RunRequest
@@ -48,6 +49,7 @@ from api.scenario_routes import scenario_routes
 from services.auth import AccessPolicy
 from services.library import SCENARIOS_DIR, USER_SCENARIOS_DIR, ScenarioLibrary
 from services.limits import ApiLimits
+from services.results import ResultsDatabaseError
 
 API_VERSION = "1"
 
@@ -93,6 +95,10 @@ def create_app(
     @app.exception_handler(BadInputError)
     async def _bad(_: Request, exc: BadInputError) -> JSONResponse:
         return bad_input_response(exc.problems)
+
+    @app.exception_handler(ResultsDatabaseError)
+    async def _no_db(_: Request, exc: ResultsDatabaseError) -> JSONResponse:
+        return JSONResponse(status_code=503, content={"detail": [problem(str(exc))]})
 
     @app.exception_handler(RequestValidationError)
     async def _invalid(request: Request, exc: RequestValidationError) -> JSONResponse:

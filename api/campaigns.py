@@ -59,7 +59,7 @@ class CampaignManager:
 
     def __init__(self, db_path: Path, limits: ApiLimits) -> None:
         self.db_path = db_path
-        self.db = ResultsDB(db_path)
+        self.db = ResultsDB(db_path, lazy=True)  # a bad file: 503 per call
         self.limits = limits
         self._lock = threading.Lock()
         self._campaigns: dict[str, ApiCampaign] = {}

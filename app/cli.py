@@ -31,6 +31,7 @@ from dynamics.scenario_fields import choices, literal_values
 from services.library import DEFAULT_DB, USER_SCENARIOS_DIR
 from services.limits import CLI_CAMPAIGN
 from services.navigation_accuracy import PARTS
+from services.results import ResultsDatabaseError
 from services.sensor_accuracy import SETUPS
 from services.series_campaign import SeriesOptions
 from services.stats_campaign import StatsOptions
@@ -364,6 +365,9 @@ def main(argv: list[str] | None = None) -> int:
         return int(args.func(args))
     except KeyboardInterrupt:
         return 130
+    except ResultsDatabaseError as exc:  # the file named, what to do: bad input, nothing written
+        print(f"error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     except Exception as exc:  # an internal error: a message, not a bare traceback
         print(f"internal error: {type(exc).__name__}: {exc}", file=sys.stderr)
         if "--debug" in sys.argv:

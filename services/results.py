@@ -4,13 +4,21 @@ Every trial's row is written in its own transaction by one writer (the campaign'
 process), so a campaign killed at any moment (kill -9 included) loses at most the trials in
 flight; started again with the same key it runs only the missing indices. The primary key
 (campaign, index) makes a second row for an index impossible.
+
+A file given as the results database must be one: a missing file is created, but an existing
+one that is empty (0 bytes), not SQLite, damaged (truncated, garbled), read-only or another
+program's database is refused before anything is read or written (`ResultsDatabaseError`,
+naming the file and what to do). An empty file is refused, not taken as a new database: a
+resume on it would fly every trial again while the campaign's rows are elsewhere.
 """
 
 from __future__ import annotations
 
 import csv
 import json
+import os
 import sqlite3
+import stat
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -47,6 +55,136 @@ CREATE TABLE IF NOT EXISTS trials (
 """
 
 
+SQLITE_MAGIC = b"SQLite format 3\x00"
+"""The first 16 bytes of every SQLite 3 database file."""
+
+COLUMNS: dict[str, tuple[str, ...]] = {
+    "campaigns": (
+        "id",
+        "kind",
+        "created_utc",
+        "scenario_name",
+        "scenario_hash",
+        "scenario_json",
+        "options_json",
+        "seed",
+        "trials",
+        "code_version",
+    ),
+    "trials": (
+        "campaign_id",
+        "idx",
+        "seed",
+        "status",
+        "reason",
+        "inputs_json",
+        "outputs_json",
+        "wall_s",
+        "code_version",
+        "scenario_hash",
+    ),
+}
+"""The results database's tables and their columns, in order (SCHEMA)."""
+
+
+class ResultsDatabaseError(Exception):
+    """The results database cannot be used: the message names the file, what is wrong and what
+    to do (the CLI exits 2 with it, the API answers 503 with it)."""
+
+
+def _damaged(path: Path, why: str, done: str = "nothing was written to it") -> ResultsDatabaseError:
+    return ResultsDatabaseError(
+        f"results database {path}: damaged ({why}); {done}. Restore it from a copy, or move "
+        "it away and give a new file (its campaigns cannot be resumed)"
+    )
+
+
+def database_problem(path: Path) -> ResultsDatabaseError | None:
+    """Why an existing file cannot be the results database (None: usable, or missing and to
+    be created); reads its first page and its integrity, writes nothing."""
+    try:
+        st = path.stat()
+    except FileNotFoundError:
+        return None
+    except OSError as exc:
+        return ResultsDatabaseError(f"results database {path}: cannot be read ({exc.strerror})")
+    if not stat.S_ISREG(st.st_mode):
+        return ResultsDatabaseError(
+            f"results database {path}: not a regular file; give the path of a results file "
+            "(a missing one is created)"
+        )
+    if st.st_size == 0:
+        return ResultsDatabaseError(
+            f"results database {path}: empty (0 bytes), not a results database, so nothing "
+            "stored can be resumed from it; give the file that holds the campaigns, or delete "
+            "this one to start a new database there"
+        )
+    if not os.access(path, os.R_OK):
+        return ResultsDatabaseError(
+            f"results database {path}: not readable; make it readable (chmod u+r) or give "
+            "another file"
+        )
+    with path.open("rb") as f:
+        head = f.read(len(SQLITE_MAGIC))
+    if head != SQLITE_MAGIC:
+        return ResultsDatabaseError(
+            f"results database {path}: not an SQLite database (garbled, or another kind of "
+            "file); give the stand's results file, or a new path"
+        )
+    file_ro = not os.access(path, os.W_OK) or not st.st_mode & 0o222  # bits: root too
+    if file_ro or not os.access(path.parent, os.W_OK):
+        where = path if file_ro else path.parent
+        return ResultsDatabaseError(
+            f"results database {path}: read-only ({where} cannot be written; SQLite writes "
+            f"its journal beside the file); make it writable (chmod u+w {where}) or give "
+            "another file"
+        )
+    side = [path.with_name(path.name + x) for x in ("-wal", "-shm")]
+    had_side = [p.exists() for p in side]
+    problem, tables = _integrity(path)
+    if problem is not None:  # the check's read leaves no -wal/-shm of its own beside the file
+        for p, had in zip(side, had_side, strict=True):
+            if not had:
+                p.unlink(missing_ok=True)
+        return problem
+    ours = {n: cols for n, cols in tables.items() if n in COLUMNS}
+    wrong = any(cols != COLUMNS[n] for n, cols in ours.items())
+    if wrong or (tables and not ours):  # tables of its own beside ours: a later version's
+        return ResultsDatabaseError(
+            f"results database {path}: an SQLite database of another program (tables: "
+            f"{', '.join(sorted(tables))}; the stand's are campaigns and trials); give the "
+            "stand's results file, or a new path"
+        )
+    return None
+
+
+def _integrity(path: Path) -> tuple[ResultsDatabaseError | None, dict[str, tuple[str, ...]]]:
+    """SQLite's quick check of a file, read only, and its tables with their columns."""
+    try:
+        c = sqlite3.connect(f"file:{path}?mode=ro", uri=True, timeout=30.0)
+    except sqlite3.Error as exc:
+        return _damaged(path, str(exc)), {}
+    try:
+        check = [str(r[0]) for r in c.execute("PRAGMA quick_check").fetchall()]
+        if check != ["ok"]:
+            lines = [ln for r in check for ln in r.splitlines() if not ln.startswith("***")]
+            return _damaged(path, "; ".join(lines[:3])), {}
+        names = [
+            str(r[0])
+            for r in c.execute("SELECT name FROM sqlite_master WHERE type = 'table'")
+            if not str(r[0]).startswith("sqlite_")
+        ]
+        tables = {
+            n: tuple(str(col[1]) for col in c.execute("SELECT * FROM pragma_table_info(?)", (n,)))
+            for n in names
+        }
+    except sqlite3.DatabaseError as exc:
+        return _damaged(path, str(exc)), {}
+    finally:
+        c.close()
+    return None, tables
+
+
 @dataclass(frozen=True)
 class Campaign:
     """A campaign's stored header."""
@@ -64,22 +202,51 @@ class Campaign:
 
 
 class ResultsDB:
-    """An SQLite results file (created on first use)."""
+    """An SQLite results file (created on first use). ResultsDatabaseError when the file
+    cannot be one (`database_problem`); with lazy, that is raised by the first use instead
+    (a server starts and answers each call with it), and the check is repeated until it
+    passes."""
 
-    def __init__(self, path: Path) -> None:
+    def __init__(self, path: Path, lazy: bool = False) -> None:
         self.path = path
-        path.parent.mkdir(parents=True, exist_ok=True)
+        self._ready = False
+        if not lazy:
+            self._prepare()
+
+    def _prepare(self) -> None:
+        if self._ready:
+            return
+        if (problem := database_problem(self.path)) is not None:
+            raise problem
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise ResultsDatabaseError(
+                f"results database {self.path}: its folder cannot be made ({exc.strerror}); "
+                "give another file"
+            ) from None
+        self._ready = True
         with self._conn() as c:
             c.executescript(SCHEMA)
 
     @contextmanager
     def _conn(self) -> Iterator[sqlite3.Connection]:
-        c = sqlite3.connect(self.path, timeout=30.0)
+        self._prepare()
+        try:
+            c = sqlite3.connect(self.path, timeout=30.0)
+        except sqlite3.Error as exc:
+            raise ResultsDatabaseError(
+                f"results database {self.path}: cannot be opened ({exc}); give another file"
+            ) from None
         try:
             c.execute("PRAGMA journal_mode=WAL")
             c.execute("PRAGMA synchronous=NORMAL")
             yield c
             c.commit()
+        except (sqlite3.OperationalError, sqlite3.DatabaseError) as exc:
+            if isinstance(exc, sqlite3.IntegrityError | sqlite3.ProgrammingError):
+                raise
+            raise _used_error(self.path, exc) from None
         finally:
             c.close()
 
@@ -283,6 +450,22 @@ class ResultsDB:
                 )
         tmp.replace(path)
         return len(rows)
+
+
+def _used_error(path: Path, exc: sqlite3.Error) -> ResultsDatabaseError:
+    """A failure of SQLite on a file that passed the checks (changed since, or busy)."""
+    text = str(exc)
+    if "readonly" in text or "read-only" in text:
+        return ResultsDatabaseError(
+            f"results database {path}: read-only ({text}); make it writable (chmod u+w) or "
+            "give another file"
+        )
+    if "locked" in text or "busy" in text:
+        return ResultsDatabaseError(
+            f"results database {path}: busy ({text}: another process holds it); try again "
+            "when it has finished"
+        )
+    return _damaged(path, text, "the change under way was not stored")
 
 
 def utc_now() -> str:

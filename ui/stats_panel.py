@@ -29,7 +29,7 @@ from dynamics.scenario_fields import bounds, choices, field_range
 from dynamics.scenario_input import derive
 from services.campaign_job import CampaignJob, JobStatus
 from services.limits import BROWSER_CAMPAIGN
-from services.results import ResultsDB
+from services.results import ResultsDatabaseError, ResultsDB
 from services.series_campaign import series_claims, series_table
 from services.stats_campaign import StatsOptions, stats_summary
 from ui.fields import Draft
@@ -124,6 +124,8 @@ class StatsController:
         try:
             self.db = ResultsDB(self.db_path)
             self.db_error = ""
+        except ResultsDatabaseError as exc:  # names the file and what to do
+            self.db, self.db_error = None, str(exc)
         except Exception as exc:
             self.db, self.db_error = None, f"results database {self.db_path}: {exc}"
 
