@@ -7,6 +7,9 @@ and what is allowed, all at once.
 
 from __future__ import annotations
 
+import os
+import re
+import stat
 import tomllib
 from pathlib import Path
 from typing import Any
@@ -135,21 +138,137 @@ def scenario_from_dict(data: dict[str, Any]) -> Scenario:
         # the type checks run only on a valid model: add theirs so all problems show at once
         named = {q.split(":", 1)[0] for q in problems}
         problems.extend(q for q in type_problems(data) if q.split(":", 1)[0] not in named)
+        if len(problems) > MAX_PROBLEMS:
+            more = len(problems) - MAX_PROBLEMS
+            problems = [*problems[:MAX_PROBLEMS], f"(scenario): and {more} more problems"]
         raise ScenarioError(problems) from None
 
 
-def load_scenario_dict(path: Path) -> dict[str, Any]:
-    """Read a TOML scenario file into a raw dict, raising ScenarioError when unreadable or not TOML."""
+MAX_SCENARIO_BYTES = 1 << 20
+"""The largest scenario file read, bytes (1 MiB; the shipped ones are under 4 KiB)."""
+MAX_SCENARIO_DEPTH = 8
+"""The deepest nesting of tables and arrays in a scenario file (the model's is 3:
+expect.x_tvv_m.min)."""
+MAX_SCENARIO_ITEMS = 5000
+"""The most values and tables in a scenario file (a complete scenario with every [expect]
+bound holds under 400)."""
+MAX_PROBLEMS = 50
+"""The most problems reported for one scenario; the rest counted in one more line."""
+
+_DEEP_KEY = re.compile(
+    r"^[ \t]*\[*[ \t]*[\w-]+([ \t]*\.[ \t]*[\w-]+){" + str(MAX_SCENARIO_DEPTH) + ",}",
+    re.MULTILINE,
+)
+"""A dotted key (or table header) of more parts than the nesting allows: refused before the
+TOML reader, whose time grows with the square of a key's parts."""
+
+_KINDS = (
+    (stat.S_ISDIR, "a folder"),
+    (stat.S_ISFIFO, "a FIFO (named pipe)"),
+    (stat.S_ISCHR, "a character device"),
+    (stat.S_ISBLK, "a block device"),
+    (stat.S_ISSOCK, "a socket"),
+)
+
+
+def _not_regular(path: Path, mode: int) -> ScenarioError:
+    kind = next((k for test, k in _KINDS if test(mode)), "not a regular file")
+    return ScenarioError([f"{path}: {kind}, not a scenario file (allowed: a regular TOML file)"])
+
+
+def read_scenario_text(path: Path, folder: Path | None = None) -> str:
+    """A scenario file's text, refused (ScenarioError naming the file) when it is not a regular
+    file, a symlink out of its folder (the link's own, unless folder is given), larger than
+    MAX_SCENARIO_BYTES or not UTF-8; never blocks on a FIFO or reads a device."""
     try:
-        text = path.read_text(encoding="utf-8")
+        if stat.S_ISLNK(os.lstat(path).st_mode):
+            home = (folder or path.absolute().parent).resolve()
+            real = path.resolve(strict=True)
+            if not real.is_relative_to(home):
+                raise ScenarioError(
+                    [f"{path}: a symlink out of its folder, to {real} (allowed: a file in {home})"]
+                )
+        st = os.stat(path)
+    except RuntimeError:
+        raise ScenarioError([f"{path}: a symlink loop"]) from None
     except OSError as exc:
         raise ScenarioError([f"{path}: cannot read: {exc.strerror}"]) from None
+    if not stat.S_ISREG(st.st_mode):
+        raise _not_regular(path, st.st_mode)
+    too_big = ScenarioError(
+        [
+            f"{path}: larger than a scenario file may be (allowed: at most {MAX_SCENARIO_BYTES} bytes)"
+        ]
+    )
+    if st.st_size > MAX_SCENARIO_BYTES:
+        raise too_big
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | os.O_NOCTTY)
+    except OSError as exc:
+        raise ScenarioError([f"{path}: cannot read: {exc.strerror}"]) from None
+    try:
+        mode = os.fstat(fd).st_mode  # what was opened, had the path changed since the stat
+        if not stat.S_ISREG(mode):
+            raise _not_regular(path, mode)
+        chunks: list[bytes] = []
+        size = 0
+        while size <= MAX_SCENARIO_BYTES and (chunk := os.read(fd, 1 << 16)):
+            chunks.append(chunk)
+            size += len(chunk)
+    except OSError as exc:
+        raise ScenarioError([f"{path}: cannot read: {exc.strerror}"]) from None
+    finally:
+        os.close(fd)
+    if size > MAX_SCENARIO_BYTES:  # grown since the stat
+        raise too_big
+    try:
+        return b"".join(chunks).decode("utf-8")
     except UnicodeDecodeError:
         raise ScenarioError([f"{path}: not a UTF-8 text file"]) from None
+
+
+def toml_shape(data: Any) -> tuple[int, int]:
+    """How deep tables and arrays nest in parsed TOML (a scalar: 0) and how many values and
+    tables it holds, without recursion (stopping once past either limit)."""
+    deepest, items, stack = 0, 0, [(data, 0)]
+    while stack:
+        v, d = stack.pop()
+        items += 1
+        if items > MAX_SCENARIO_ITEMS or d > MAX_SCENARIO_DEPTH:
+            return max(deepest, d), items
+        if isinstance(v, dict | list):
+            deepest = max(deepest, d + 1)
+            stack.extend((x, d + 1) for x in (v.values() if isinstance(v, dict) else v))
+    return deepest, items
+
+
+def load_scenario_dict(path: Path, folder: Path | None = None) -> dict[str, Any]:
+    """Read a TOML scenario file into a raw dict, raising ScenarioError naming the file when it
+    cannot be read (read_scenario_text), is not TOML, nests deeper than MAX_SCENARIO_DEPTH or
+    holds more than MAX_SCENARIO_ITEMS keys and values."""
+    text = read_scenario_text(path, folder)
+    deep = ScenarioError(
+        [f"{path}: nested too deeply (allowed: at most {MAX_SCENARIO_DEPTH} levels of tables)"]
+    )
+    many = ScenarioError(
+        [f"{path}: too many keys and values (allowed: at most {MAX_SCENARIO_ITEMS})"]
+    )
+    if _DEEP_KEY.search(text):  # both before the reader, whose time they would blow up
+        raise deep
+    if text.count("=") + text.count(",") > MAX_SCENARIO_ITEMS:
+        raise many
     try:
-        return tomllib.loads(text)
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError([f"{path}: not valid TOML: {exc}"]) from None
+    except RecursionError:
+        raise deep from None
+    depth, items = toml_shape(data)
+    if depth > MAX_SCENARIO_DEPTH:
+        raise deep
+    if items > MAX_SCENARIO_ITEMS:
+        raise many
+    return data
 
 
 def load_scenario(path: Path, overrides: list[str] | None = None) -> Scenario:

@@ -181,7 +181,9 @@ def discover(paths: Iterable[Path], skip_dirs: Iterable[Path] = ()) -> list[Path
     """Scenario files under the paths (files as given, folders recursively: *.toml), each once.
 
     A folder in skip_dirs is left out of a walk from above it; named itself (or a path in it),
-    it is checked. Hidden files and folders are left out of a walk.
+    it is checked. Hidden files and folders are left out of a walk; a *.toml that is not a
+    regular file (a FIFO, a device, a symlink out of its folder) is kept, so that its own
+    check fails naming it.
     """
     skips = [s.resolve() for s in skip_dirs]
     out: list[Path] = []
@@ -195,7 +197,7 @@ def discover(paths: Iterable[Path], skip_dirs: Iterable[Path] = ()) -> list[Path
             files = []
             for f in sorted(p.rglob("*.toml")):
                 rel = f.relative_to(p)
-                if any(part.startswith(".") for part in rel.parts) or not f.is_file():
+                if any(part.startswith(".") for part in rel.parts) or f.is_dir():
                     continue
                 if any(f.resolve().is_relative_to(s) for s in walk_skips):
                     continue
