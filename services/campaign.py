@@ -7,14 +7,24 @@ database one row per trial; the same campaign started again runs only the missin
 The trials run on local processes or on a Dask cluster; this process is the one writer of
 the database. The statistical test and the series of the paper build on this
 (`services.stats_campaign`, `services.series_campaign`).
+
+The local pool's workers die with the campaign's process, kill -9 included: each asks Linux
+for SIGKILL when its parent dies (`prctl(PR_SET_PDEATHSIG)`), checks that its parent is still
+the process that started it (a parent killed before the prctl), and elsewhere watches its
+parent from a thread (`die_with_parent`). A Dask cluster's workers are the cluster's own and
+outlive a campaign: when its process dies, the scheduler drops its client's tasks (the ones
+in flight finish on their workers, their results are discarded).
 """
 
 from __future__ import annotations
 
+import ctypes
 import hashlib
 import json
 import os
+import signal
 import sys
+import threading
 import time
 from collections.abc import Callable
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
@@ -144,6 +154,36 @@ def read_trial_series(db_path: Path, campaign_id: str, idx: int) -> dict[str, np
 
 Progress = Callable[[int, int], None]
 
+PR_SET_PDEATHSIG = 1
+"""Linux prctl(2) option: the signal a process gets when its parent dies."""
+
+PARENT_POLL_S = 0.5
+"""How often a worker without PR_SET_PDEATHSIG looks at its parent, s."""
+
+
+def die_with_parent(parent_pid: int) -> None:
+    """A pool worker's initializer: the worker ends when the campaign's process (parent_pid)
+    dies, kill -9 included (SIGKILL from Linux, else a thread polling the parent)."""
+    armed = False
+    if sys.platform.startswith("linux"):
+        try:
+            libc = ctypes.CDLL(None, use_errno=True)
+            armed = libc.prctl(PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0) == 0
+        except (OSError, AttributeError):
+            armed = False
+    if os.getppid() != parent_pid:  # the parent died before the prctl: no signal will come
+        os._exit(1)
+    if not armed:
+        threading.Thread(
+            target=_watch_parent, args=(parent_pid,), name="parent-watch", daemon=True
+        ).start()
+
+
+def _watch_parent(parent_pid: int) -> None:
+    while os.getppid() == parent_pid:
+        time.sleep(PARENT_POLL_S)
+    os._exit(1)
+
 
 def resume_note(db: ResultsDB, camp: Campaign) -> str:
     """A sentence when this campaign is new but the database holds one of the same kind,
@@ -209,7 +249,9 @@ def execute(
         for i in todo:
             store(i, run_trial(camp.scenario_json, draws[i], keep_series))
         return camp
-    with ProcessPoolExecutor(max_workers=n_workers) as ex:
+    with ProcessPoolExecutor(
+        max_workers=n_workers, initializer=die_with_parent, initargs=(os.getpid(),)
+    ) as ex:
         pending: dict[Future[dict[str, Any]], int] = {}
         it = iter(todo)
         for i in it:  # keep every worker busy with a small queue, no more

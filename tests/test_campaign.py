@@ -3,6 +3,7 @@ a real results database that survives kill -9, and failed trials recorded, not f
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
@@ -149,6 +150,69 @@ def test_killed_campaign_resumes_to_one_row_per_trial(tmp_path: Path) -> None:
     with sqlite3.connect(db) as c:
         (n_c,) = c.execute("SELECT COUNT(*) FROM campaigns").fetchone()
     assert n_c == 1
+
+
+def _proc_stat(pid: int) -> tuple[int, str, str] | None:
+    """(parent pid, state, start time in ticks) of a living process from /proc, else None."""
+    try:
+        raw = Path(f"/proc/{pid}/stat").read_text()
+    except OSError:
+        return None
+    f = raw[raw.rindex(")") + 2 :].split()  # after "pid (comm) "
+    return int(f[1]), f[0], f[19]
+
+
+def _descendants(pid: int) -> dict[int, str]:
+    """Every living descendant of pid (found in /proc) with its start time (pid reuse)."""
+    kids: dict[int, list[int]] = {}
+    start: dict[int, str] = {}
+    for d in Path("/proc").iterdir():
+        if d.name.isdigit() and (st := _proc_stat(int(d.name))) is not None and st[1] != "Z":
+            kids.setdefault(st[0], []).append(int(d.name))
+            start[int(d.name)] = st[2]
+    out: dict[int, str] = {}
+    todo = list(kids.get(pid, []))
+    while todo:
+        c = todo.pop()
+        out[c] = start[c]
+        todo += kids.get(c, [])
+    return out
+
+
+def _alive(pid: int, started: str) -> bool:
+    st = _proc_stat(pid)
+    return st is not None and st[1] != "Z" and st[2] == started
+
+
+def test_kill_9_of_a_campaign_leaves_no_worker_behind(tmp_path: Path) -> None:
+    """kill -9 of `campaign stats --workers 2` (the parent alone, not its group) while trials
+    are flown: within a few seconds none of its child processes is left (issue 18, item 11)."""
+    db = tmp_path / "r.sqlite"
+    p = subprocess.Popen(_cmd(db, 400, 2), cwd=ROOT, start_new_session=True)
+    try:
+        t0 = time.monotonic()
+        while True:
+            assert time.monotonic() - t0 < 120, "no trial stored"
+            assert p.poll() is None, "the campaign ended before it was killed"
+            if db.exists():
+                try:
+                    if len(_rows(db)) >= 2:
+                        break
+                except sqlite3.OperationalError:
+                    pass
+            time.sleep(0.05)
+        kids = _descendants(p.pid)
+        assert len(kids) >= 2, kids  # the two pool workers
+        os.kill(p.pid, signal.SIGKILL)
+        p.wait()
+        t_kill = time.monotonic()
+        while any(_alive(c, s) for c, s in kids.items()) and time.monotonic() - t_kill < 5.0:
+            time.sleep(0.05)
+        left = [c for c, s in kids.items() if _alive(c, s)]
+        assert not left, f"left behind after kill -9 of {p.pid}: {left}"
+    finally:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(p.pid, signal.SIGKILL)  # the session: nothing of a failed run stays
 
 
 def test_failed_trials_are_recorded_and_the_campaign_goes_on(tmp_path: Path) -> None:
