@@ -5,7 +5,8 @@ own generator, seeded by (seed, i): the draws do not depend on which worker runs
 what order, or whether the campaign was interrupted. The results go to the results
 database one row per trial; the same campaign started again runs only the missing trials.
 The trials run on local processes or on a Dask cluster; this process is the one writer of
-the database. The statistical test and the series of the paper build on this
+the database, and the one process running the campaign: a second one resuming it on the same
+database is refused while this one runs (`services.campaign_lock`). The statistical test and the series of the paper build on this
 (`services.stats_campaign`, `services.series_campaign`).
 
 The local pool's workers die with the campaign's process, kill -9 included: each asks Linux
@@ -38,6 +39,7 @@ from dynamics.recording import FAILED_OUTCOMES
 from dynamics.scenario import Scenario
 from dynamics.scenario_fields import choices, field_range
 from dynamics.scenario_input import derive, scenario_from_dict
+from services.campaign_lock import campaign_lock
 from services.output import parquet_bytes, write_file_atomic
 from services.results import Campaign, ResultsDB
 from services.takeoff_run import run_scenario
@@ -215,7 +217,22 @@ def execute(
     """Run a stored campaign's missing trials (local processes, or a Dask cluster) and record
     each as it comes back; draw(i) gives trial i's scenario changes (with its sim.seed).
     With keep_series each trial's time series is written beside the database before its row
-    (a trial killed between the two is run again and its file replaced)."""
+    (a trial killed between the two is run again and its file replaced).
+    One process at a time: CampaignBusyError when another runs this campaign on this database."""
+    with campaign_lock(db.path, camp.id):
+        return _execute(camp, db, draw, workers, progress, stop_after, dask_address, keep_series)
+
+
+def _execute(
+    camp: Campaign,
+    db: ResultsDB,
+    draw: Callable[[int], dict[str, Any]],
+    workers: int | None,
+    progress: Progress | None,
+    stop_after: int | None,
+    dask_address: str | None,
+    keep_series: bool,
+) -> Campaign:
     have = db.done_indices(camp.id)
     todo = [i for i in range(camp.trials) if i not in have]
     done = camp.trials - len(todo)

@@ -131,7 +131,9 @@ def test_killed_campaign_resumes_to_one_row_per_trial(tmp_path: Path) -> None:
     p.wait()
     partial = len(_rows(db))
     assert 3 <= partial < n
+    assert len(list(tmp_path.glob("r.sqlite.campaign-*.lock"))) == 1  # the killed one's, stale
     out = subprocess.run(_cmd(db, n, 2), cwd=ROOT, capture_output=True, text=True, check=True)
+    assert not list(tmp_path.glob("*.lock"))  # taken over, then removed at the end
     summ = json.loads(out.stdout)
     rows = _rows(db)
     assert [r[0] for r in rows] == list(range(n))
@@ -213,6 +215,50 @@ def test_kill_9_of_a_campaign_leaves_no_worker_behind(tmp_path: Path) -> None:
     finally:
         with contextlib.suppress(ProcessLookupError):
             os.killpg(p.pid, signal.SIGKILL)  # the session: nothing of a failed run stays
+
+
+def test_a_second_resumer_of_a_running_campaign_is_refused(tmp_path: Path) -> None:
+    """Two processes on one campaign and database: while the first flies its trials the second
+    exits 2 naming the campaign, the database and the first's pid; after kill -9 of the first
+    its stale lock blocks nothing and the resume ends with one row per index (item 11)."""
+    db = tmp_path / "r.sqlite"
+    n = 60  # about 4 trials a second here: the second is refused within 3 s
+    cmd = [*_cmd(db, n, 1), "--no-sensitivity"]
+    a = subprocess.Popen(cmd, cwd=ROOT, start_new_session=True, stdout=subprocess.DEVNULL)
+    try:
+        t0 = time.monotonic()
+        while True:
+            assert time.monotonic() - t0 < 120, "no trial stored"
+            if db.exists():
+                try:
+                    if len(_rows(db)) >= 2:
+                        break
+                except sqlite3.OperationalError:
+                    pass
+            time.sleep(0.05)
+        with sqlite3.connect(db) as c:
+            ((cid,),) = c.execute("SELECT id FROM campaigns").fetchall()
+        lock = tmp_path / f"r.sqlite.campaign-{cid}.lock"
+        b = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=120)
+        assert a.poll() is None, "the first ended before the second was refused"
+        assert b.returncode == 2, b.stderr
+        assert b.stdout == ""
+        msg = b.stderr
+        assert f"campaign {cid} in {db}" in msg and f"another process (pid {a.pid})" in msg, msg
+        assert "holds it" in msg and "resume" in msg, msg
+        os.killpg(a.pid, signal.SIGKILL)
+        a.wait()
+    finally:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(a.pid, signal.SIGKILL)
+    partial = len(_rows(db))
+    assert partial < n
+    out = subprocess.run(
+        [*_cmd(db, n, 2), "--no-sensitivity"], cwd=ROOT, capture_output=True, text=True
+    )
+    assert out.returncode == 0, out.stderr
+    assert [r[0] for r in _rows(db)] == list(range(n))
+    assert not lock.exists()
 
 
 def test_failed_trials_are_recorded_and_the_campaign_goes_on(tmp_path: Path) -> None:
