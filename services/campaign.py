@@ -13,8 +13,8 @@ The local pool's workers die with the campaign's process, kill -9 included: each
 for SIGKILL when its parent dies (`prctl(PR_SET_PDEATHSIG)`), checks that its parent is still
 the process that started it (a parent killed before the prctl), and elsewhere watches its
 parent from a thread (`die_with_parent`). A Dask cluster's workers are the cluster's own and
-outlive a campaign: when its process dies, the scheduler drops its client's tasks (the ones
-in flight finish on their workers, their results are discarded).
+outlive a campaign (none is started here): when its process dies, the scheduler releases its
+client's tasks, by Dask's design (those in flight finish on their workers, not tested here).
 """
 
 from __future__ import annotations

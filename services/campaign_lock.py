@@ -38,7 +38,10 @@ def lock_path(db_path: Path, campaign_id: str) -> Path:
 
 
 def _busy(db_path: Path, campaign_id: str, holder: str) -> CampaignBusyError:
-    who = f"another process (pid {holder})" if holder else "another process"
+    if holder == str(os.getpid()):
+        who = f"this process (pid {holder}) already"
+    else:
+        who = f"another process (pid {holder})" if holder else "another process"
     return CampaignBusyError(
         f"campaign {campaign_id} in {db_path}: {who} holds it and is running its trials "
         f"now (lock {lock_path(db_path, campaign_id).name}); wait for that process to end "

@@ -25,6 +25,7 @@ from predictors.statistics import (
     moments,
     zone_histogram,
 )
+from services.campaign_lock import CampaignBusyError, campaign_lock, lock_path
 from services.results import ResultsDB
 from services.stats_campaign import StatsOptions, draw_trial, run_stats_campaign, stats_summary
 
@@ -666,3 +667,17 @@ def test_sensor_grade_is_a_campaign_factor_paired_by_seed(tmp_path: Path) -> Non
         if t["outputs"]["x_tvv_m"] is not None and u["outputs"]["x_tvv_m"] is not None
     ]
     assert len(shift) == 3 and len({round(s, 3) for s in shift}) == 3, shift
+
+
+def test_campaign_lock_refuses_a_second_holder_in_the_same_process(tmp_path: Path) -> None:
+    """Record locks do not exclude their own process: a second run of one campaign in it is
+    refused too; another campaign is not; the side file is gone at the end."""
+    db = tmp_path / "r.sqlite"
+    with campaign_lock(db, "abc"):
+        assert lock_path(db, "abc").read_text().strip() == str(os.getpid())
+        busy = r"campaign abc in .*r\.sqlite: this process"
+        with pytest.raises(CampaignBusyError, match=busy), campaign_lock(db, "abc"):
+            pass
+        with campaign_lock(db, "other"):
+            pass
+    assert list(tmp_path.iterdir()) == []
