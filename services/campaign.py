@@ -5,16 +5,27 @@ own generator, seeded by (seed, i): the draws do not depend on which worker runs
 what order, or whether the campaign was interrupted. The results go to the results
 database one row per trial; the same campaign started again runs only the missing trials.
 The trials run on local processes or on a Dask cluster; this process is the one writer of
-the database. The statistical test and the series of the paper build on this
+the database, and the one process running the campaign: a second one resuming it on the same
+database is refused while this one runs (`services.campaign_lock`). The statistical test and the series of the paper build on this
 (`services.stats_campaign`, `services.series_campaign`).
+
+The local pool's workers die with the campaign's process, kill -9 included: each asks Linux
+for SIGKILL when its parent dies (`prctl(PR_SET_PDEATHSIG)`), checks that its parent is still
+the process that started it (a parent killed before the prctl), and elsewhere watches its
+parent from a thread (`die_with_parent`). A Dask cluster's workers are the cluster's own and
+outlive a campaign (none is started here): when its process dies, the scheduler releases its
+client's tasks, by Dask's design (those in flight finish on their workers, not tested here).
 """
 
 from __future__ import annotations
 
+import ctypes
 import hashlib
 import json
 import os
+import signal
 import sys
+import threading
 import time
 from collections.abc import Callable
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
@@ -28,6 +39,7 @@ from dynamics.recording import FAILED_OUTCOMES
 from dynamics.scenario import Scenario
 from dynamics.scenario_fields import choices, field_range
 from dynamics.scenario_input import derive, scenario_from_dict
+from services.campaign_lock import campaign_lock
 from services.output import parquet_bytes, write_file_atomic
 from services.results import Campaign, ResultsDB
 from services.takeoff_run import run_scenario
@@ -144,6 +156,36 @@ def read_trial_series(db_path: Path, campaign_id: str, idx: int) -> dict[str, np
 
 Progress = Callable[[int, int], None]
 
+PR_SET_PDEATHSIG = 1
+"""Linux prctl(2) option: the signal a process gets when its parent dies."""
+
+PARENT_POLL_S = 0.5
+"""How often a worker without PR_SET_PDEATHSIG looks at its parent, s."""
+
+
+def die_with_parent(parent_pid: int) -> None:
+    """A pool worker's initializer: the worker ends when the campaign's process (parent_pid)
+    dies, kill -9 included (SIGKILL from Linux, else a thread polling the parent)."""
+    armed = False
+    if sys.platform.startswith("linux"):
+        try:
+            libc = ctypes.CDLL(None, use_errno=True)
+            armed = libc.prctl(PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0) == 0
+        except (OSError, AttributeError):
+            armed = False
+    if os.getppid() != parent_pid:  # the parent died before the prctl: no signal will come
+        os._exit(1)
+    if not armed:
+        threading.Thread(
+            target=_watch_parent, args=(parent_pid,), name="parent-watch", daemon=True
+        ).start()
+
+
+def _watch_parent(parent_pid: int) -> None:
+    while os.getppid() == parent_pid:
+        time.sleep(PARENT_POLL_S)
+    os._exit(1)
+
 
 def resume_note(db: ResultsDB, camp: Campaign) -> str:
     """A sentence when this campaign is new but the database holds one of the same kind,
@@ -175,7 +217,22 @@ def execute(
     """Run a stored campaign's missing trials (local processes, or a Dask cluster) and record
     each as it comes back; draw(i) gives trial i's scenario changes (with its sim.seed).
     With keep_series each trial's time series is written beside the database before its row
-    (a trial killed between the two is run again and its file replaced)."""
+    (a trial killed between the two is run again and its file replaced).
+    One process at a time: CampaignBusyError when another runs this campaign on this database."""
+    with campaign_lock(db.path, camp.id):
+        return _execute(camp, db, draw, workers, progress, stop_after, dask_address, keep_series)
+
+
+def _execute(
+    camp: Campaign,
+    db: ResultsDB,
+    draw: Callable[[int], dict[str, Any]],
+    workers: int | None,
+    progress: Progress | None,
+    stop_after: int | None,
+    dask_address: str | None,
+    keep_series: bool,
+) -> Campaign:
     have = db.done_indices(camp.id)
     todo = [i for i in range(camp.trials) if i not in have]
     done = camp.trials - len(todo)
@@ -209,7 +266,9 @@ def execute(
         for i in todo:
             store(i, run_trial(camp.scenario_json, draws[i], keep_series))
         return camp
-    with ProcessPoolExecutor(max_workers=n_workers) as ex:
+    with ProcessPoolExecutor(
+        max_workers=n_workers, initializer=die_with_parent, initargs=(os.getpid(),)
+    ) as ex:
         pending: dict[Future[dict[str, Any]], int] = {}
         it = iter(todo)
         for i in it:  # keep every worker busy with a small queue, no more

@@ -3,6 +3,7 @@ a real results database that survives kill -9, and failed trials recorded, not f
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
@@ -24,6 +25,7 @@ from predictors.statistics import (
     moments,
     zone_histogram,
 )
+from services.campaign_lock import CampaignBusyError, campaign_lock, lock_path
 from services.results import ResultsDB
 from services.stats_campaign import StatsOptions, draw_trial, run_stats_campaign, stats_summary
 
@@ -130,7 +132,9 @@ def test_killed_campaign_resumes_to_one_row_per_trial(tmp_path: Path) -> None:
     p.wait()
     partial = len(_rows(db))
     assert 3 <= partial < n
+    assert len(list(tmp_path.glob("r.sqlite.campaign-*.lock"))) == 1  # the killed one's, stale
     out = subprocess.run(_cmd(db, n, 2), cwd=ROOT, capture_output=True, text=True, check=True)
+    assert not list(tmp_path.glob("*.lock"))  # taken over, then removed at the end
     summ = json.loads(out.stdout)
     rows = _rows(db)
     assert [r[0] for r in rows] == list(range(n))
@@ -149,6 +153,113 @@ def test_killed_campaign_resumes_to_one_row_per_trial(tmp_path: Path) -> None:
     with sqlite3.connect(db) as c:
         (n_c,) = c.execute("SELECT COUNT(*) FROM campaigns").fetchone()
     assert n_c == 1
+
+
+def _proc_stat(pid: int) -> tuple[int, str, str] | None:
+    """(parent pid, state, start time in ticks) of a living process from /proc, else None."""
+    try:
+        raw = Path(f"/proc/{pid}/stat").read_text()
+    except OSError:
+        return None
+    f = raw[raw.rindex(")") + 2 :].split()  # after "pid (comm) "
+    return int(f[1]), f[0], f[19]
+
+
+def _descendants(pid: int) -> dict[int, str]:
+    """Every living descendant of pid (found in /proc) with its start time (pid reuse)."""
+    kids: dict[int, list[int]] = {}
+    start: dict[int, str] = {}
+    for d in Path("/proc").iterdir():
+        if d.name.isdigit() and (st := _proc_stat(int(d.name))) is not None and st[1] != "Z":
+            kids.setdefault(st[0], []).append(int(d.name))
+            start[int(d.name)] = st[2]
+    out: dict[int, str] = {}
+    todo = list(kids.get(pid, []))
+    while todo:
+        c = todo.pop()
+        out[c] = start[c]
+        todo += kids.get(c, [])
+    return out
+
+
+def _alive(pid: int, started: str) -> bool:
+    st = _proc_stat(pid)
+    return st is not None and st[1] != "Z" and st[2] == started
+
+
+def test_kill_9_of_a_campaign_leaves_no_worker_behind(tmp_path: Path) -> None:
+    """kill -9 of `campaign stats --workers 2` (the parent alone, not its group) while trials
+    are flown: within a few seconds none of its child processes is left (issue 18, item 11)."""
+    db = tmp_path / "r.sqlite"
+    p = subprocess.Popen(_cmd(db, 400, 2), cwd=ROOT, start_new_session=True)
+    try:
+        t0 = time.monotonic()
+        while True:
+            assert time.monotonic() - t0 < 120, "no trial stored"
+            assert p.poll() is None, "the campaign ended before it was killed"
+            if db.exists():
+                try:
+                    if len(_rows(db)) >= 2:
+                        break
+                except sqlite3.OperationalError:
+                    pass
+            time.sleep(0.05)
+        kids = _descendants(p.pid)
+        assert len(kids) >= 2, kids  # the two pool workers
+        os.kill(p.pid, signal.SIGKILL)
+        p.wait()
+        t_kill = time.monotonic()
+        while any(_alive(c, s) for c, s in kids.items()) and time.monotonic() - t_kill < 5.0:
+            time.sleep(0.05)
+        left = [c for c, s in kids.items() if _alive(c, s)]
+        assert not left, f"left behind after kill -9 of {p.pid}: {left}"
+    finally:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(p.pid, signal.SIGKILL)  # the session: nothing of a failed run stays
+
+
+def test_a_second_resumer_of_a_running_campaign_is_refused(tmp_path: Path) -> None:
+    """Two processes on one campaign and database: while the first flies its trials the second
+    exits 2 naming the campaign, the database and the first's pid; after kill -9 of the first
+    its stale lock blocks nothing and the resume ends with one row per index (item 11)."""
+    db = tmp_path / "r.sqlite"
+    n = 60  # about 4 trials a second here: the second is refused within 3 s
+    cmd = [*_cmd(db, n, 1), "--no-sensitivity"]
+    a = subprocess.Popen(cmd, cwd=ROOT, start_new_session=True, stdout=subprocess.DEVNULL)
+    try:
+        t0 = time.monotonic()
+        while True:
+            assert time.monotonic() - t0 < 120, "no trial stored"
+            if db.exists():
+                try:
+                    if len(_rows(db)) >= 2:
+                        break
+                except sqlite3.OperationalError:
+                    pass
+            time.sleep(0.05)
+        with sqlite3.connect(db) as c:
+            ((cid,),) = c.execute("SELECT id FROM campaigns").fetchall()
+        lock = tmp_path / f"r.sqlite.campaign-{cid}.lock"
+        b = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=120)
+        assert a.poll() is None, "the first ended before the second was refused"
+        assert b.returncode == 2, b.stderr
+        assert b.stdout == ""
+        msg = b.stderr
+        assert f"campaign {cid} in {db}" in msg and f"another process (pid {a.pid})" in msg, msg
+        assert "holds it" in msg and "resume" in msg, msg
+        os.killpg(a.pid, signal.SIGKILL)
+        a.wait()
+    finally:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(a.pid, signal.SIGKILL)
+    partial = len(_rows(db))
+    assert partial < n
+    out = subprocess.run(
+        [*_cmd(db, n, 2), "--no-sensitivity"], cwd=ROOT, capture_output=True, text=True
+    )
+    assert out.returncode == 0, out.stderr
+    assert [r[0] for r in _rows(db)] == list(range(n))
+    assert not lock.exists()
 
 
 def test_failed_trials_are_recorded_and_the_campaign_goes_on(tmp_path: Path) -> None:
@@ -556,3 +667,17 @@ def test_sensor_grade_is_a_campaign_factor_paired_by_seed(tmp_path: Path) -> Non
         if t["outputs"]["x_tvv_m"] is not None and u["outputs"]["x_tvv_m"] is not None
     ]
     assert len(shift) == 3 and len({round(s, 3) for s in shift}) == 3, shift
+
+
+def test_campaign_lock_refuses_a_second_holder_in_the_same_process(tmp_path: Path) -> None:
+    """Record locks do not exclude their own process: a second run of one campaign in it is
+    refused too; another campaign is not; the side file is gone at the end."""
+    db = tmp_path / "r.sqlite"
+    with campaign_lock(db, "abc"):
+        assert lock_path(db, "abc").read_text().strip() == str(os.getpid())
+        busy = r"campaign abc in .*r\.sqlite: this process"
+        with pytest.raises(CampaignBusyError, match=busy), campaign_lock(db, "abc"):
+            pass
+        with campaign_lock(db, "other"):
+            pass
+    assert list(tmp_path.iterdir()) == []
