@@ -92,3 +92,58 @@ class AccessPolicy:
                 f"(set {TOKEN_ENV} or {TOKEN_FILE_ENV} to allow changes)"
             )
         return f"bound to {self.host}: changes need the operator token"
+
+
+LOOPBACK_NAMES = ("127.0.0.1", "localhost", "::1")
+"""The names a browser on this machine uses for a loopback server."""
+
+
+def host_name(host_header: str) -> str:
+    """The name part of a Host header or an origin's authority ('[::1]:8081' -> '::1')."""
+    h = host_header.strip().lower()
+    if h.startswith("["):
+        return h[1:].split("]", 1)[0]
+    return h.rsplit(":", 1)[0] if h.count(":") == 1 else h
+
+
+@dataclass(frozen=True)
+class OriginPolicy:
+    """Which Host and Origin headers a server answers (DNS rebinding, cross-site requests).
+
+    allowed_hosts: the names a request's Host may carry (port ignored); empty: bound to
+    loopback, the loopback names only; "*": any (the default beyond loopback, where the
+    operator token guards every change). allowed_origins: origins other than the server's own
+    (scheme://name:port, exactly) whose pages may call it; a request without Origin (a
+    program, not a browser page) passes; one from the server's own origin passes.
+    """
+
+    bind_host: str
+    allowed_hosts: tuple[str, ...] = ()
+    allowed_origins: tuple[str, ...] = ()
+
+    def hosts(self) -> tuple[str, ...]:
+        """The Host names answered ("*": any)."""
+        if self.allowed_hosts:
+            return tuple(h.lower() for h in self.allowed_hosts)
+        return LOOPBACK_NAMES if is_loopback(self.bind_host) else ("*",)
+
+    def refusal(self, host_header: str | None, origin: str | None, scheme: str = "http") -> str:
+        """Why a request with these headers is refused (403), or "" when it is answered."""
+        hosts = self.hosts()
+        host = host_header or ""
+        if "*" not in hosts and host_name(host) not in hosts:
+            return (
+                f"Host {host[:80]!r} is not a name of this server (allowed: {', '.join(hosts)}; "
+                "set --allowed-hosts to add one)"
+            )
+        if origin is None:
+            return ""
+        o = origin.strip().lower().rstrip("/")
+        if o == f"{scheme}://{host.lower()}" or o in (
+            x.lower().rstrip("/") for x in self.allowed_origins
+        ):
+            return ""
+        return (
+            f"Origin {origin[:80]!r} is not allowed to call this server (a page of another site; "
+            "set --allowed-origins to allow one)"
+        )

@@ -40,8 +40,12 @@ class ApiLimits:
     """Worker processes flying runs at once."""
     max_pending_runs: int = 64
     """Runs queued or running at once (beyond: 429)."""
-    max_runs_kept: int = 200
-    """Finished runs kept in memory with their time series (the oldest are forgotten)."""
+    max_runs_kept: int = 1000
+    """Finished runs whose status and summary are kept, in the results database across
+    restarts (beyond: the oldest finished ones are deleted; queued and running ones never)."""
+    max_series_kept: int = 200
+    """Finished runs whose time series are kept, in memory (beyond, and after a restart:
+    GET /runs/{id}/timeseries answers 410; the summary stays)."""
     max_trials: int = API_CAMPAIGN.max_trials
     """Trials of one campaign (beyond: 413)."""
     max_active_campaigns: int = 1
@@ -52,3 +56,12 @@ class ApiLimits:
     """Longest long-poll of GET /runs/{id}?wait_s=, s."""
     max_overrides: int = 100
     """Dotted overrides per request."""
+    header_timeout_s: float = 10.0
+    """Time a connection has, from connecting or from its last answer, to send a request's
+    complete headers, s (beyond: closed, 408 if part of a request came)."""
+    max_connections_per_address: int = 64
+    """Connections one client address may hold at once (beyond: 503 and closed at once)."""
+    token_failures_per_window: int = 5
+    """Wrong operator tokens one client address may send per window (beyond: 429)."""
+    token_window_s: float = 60.0
+    """The wrong-token window, s (it opens at an address's first wrong token)."""
