@@ -37,7 +37,7 @@ def campaign_routes(ctx: ApiContext) -> APIRouter:
         status_code=202,
         dependencies=[Depends(ctx.operator_check())],
         openapi_extra=body_spec(CampaignRequest),
-        responses=error_responses(401, 403, 413, 422, 429),
+        responses=error_responses(401, 403, 413, 415, 422, 429, 503),
         summary="Start (or resume) a statistical campaign",
     )
     async def start_campaign(request: Request) -> JSONResponse:
@@ -66,12 +66,16 @@ def campaign_routes(ctx: ApiContext) -> APIRouter:
             headers={"Location": f"/campaigns/{camp.id}"},
         )
 
-    @r.get("/campaigns", summary="Campaigns in the results database, newest first")
+    @r.get(
+        "/campaigns",
+        responses=error_responses(503),
+        summary="Campaigns in the results database, newest first",
+    )
     def list_campaigns() -> dict[str, Any]:
         """Every campaign stored (and those starting), with progress and status."""
         return {"campaigns": campaigns.listing(), "db": str(campaigns.db_path)}
 
-    @r.get("/campaigns/{campaign_id}", responses=error_responses(404, 422))
+    @r.get("/campaigns/{campaign_id}", responses=error_responses(404, 422, 503))
     def get_campaign(campaign_id: CampaignId) -> dict[str, Any]:
         """Status, progress and, once complete, the statistical summary."""
         st = campaigns.status(campaign_id)
@@ -80,7 +84,7 @@ def campaign_routes(ctx: ApiContext) -> APIRouter:
         st["summary"] = campaigns.summary(st["id"]) if st["status"] == "done" else None
         return st
 
-    @r.get("/campaigns/{campaign_id}/trials", responses=error_responses(404, 422))
+    @r.get("/campaigns/{campaign_id}/trials", responses=error_responses(404, 422, 503))
     def campaign_trials(
         campaign_id: CampaignId,
         offset: Annotated[int, Query(ge=0, le=10_000_000)] = 0,

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import sqlite3
 import threading
 from dataclasses import dataclass
 from pathlib import Path
@@ -14,6 +15,7 @@ from services.campaign_job import CampaignJob
 from services.limits import ApiLimits
 from services.output import jsonable
 from services.results import ResultsDB, utc_now
+from services.run_store import StoreUnavailableError, db_problem
 from services.stats_campaign import StatsOptions, stats_summary
 
 JOB_STATES = {"starting": "running", "running": "running", "failed": "failed", "done": "done"}
@@ -59,11 +61,22 @@ class CampaignManager:
 
     def __init__(self, db_path: Path, limits: ApiLimits) -> None:
         self.db_path = db_path
-        self.db = ResultsDB(db_path)
+        try:
+            self._db: ResultsDB | None = ResultsDB(db_path)
+            self.db_problem = ""
+        except (sqlite3.Error, OSError) as exc:  # served all the same: its calls answer 503
+            self._db, self.db_problem = None, db_problem(db_path, exc)
         self.limits = limits
         self._lock = threading.Lock()
         self._campaigns: dict[str, ApiCampaign] = {}
         self._summaries: dict[str, dict[str, Any]] = {}
+
+    @property
+    def db(self) -> ResultsDB:
+        """The results database; StoreUnavailableError when it could not be opened."""
+        if self._db is None:
+            raise StoreUnavailableError(self.db_problem)
+        return self._db
 
     def start(self, sc: Scenario, opt: StatsOptions, seed: int) -> tuple[ApiCampaign, bool]:
         """Start (or resume) a campaign; (campaign, started) with started False when already

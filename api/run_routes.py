@@ -16,9 +16,10 @@ from fastapi.responses import JSONResponse
 from api.context import ApiContext
 from api.errors import BadInputError, body_spec, error_responses, short_repr
 from api.requests import RunEnvelope, RunRequest, prefixed, request_scenario
-from api.runs import QueueFullError, RunRecord
+from api.runs import QueueFullError, RunRecord, retention_text
 from dynamics.scenario_input import ScenarioError
 from services.output import jsonable
+from services.run_store import StoreUnavailableError
 
 RUN_ID_RE = r"^[0-9a-f]{16}$"
 RunId = Annotated[str, PathParam(pattern=RUN_ID_RE, description="a run id (16 hex digits)")]
@@ -34,7 +35,7 @@ def run_routes(ctx: ApiContext) -> APIRouter:
         status_code=202,
         dependencies=[Depends(ctx.operator_check())],
         openapi_extra=body_spec(RunRequest),
-        responses=error_responses(401, 403, 413, 422, 429),
+        responses=error_responses(401, 403, 413, 415, 422, 429, 503),
         summary="Submit a takeoff to fly",
     )
     async def submit_run(request: Request) -> JSONResponse:
@@ -45,27 +46,34 @@ def run_routes(ctx: ApiContext) -> APIRouter:
             rec = runs.submit(sc)
         except QueueFullError as exc:
             raise HTTPException(429, str(exc), headers={"Retry-After": "2"}) from None
+        except StoreUnavailableError as exc:  # nothing queued: it could not be stored
+            raise HTTPException(503, f"run not accepted: {exc}") from None
         except ScenarioError as exc:  # the defaults file's correction refuses its coefficients
             raise BadInputError(prefixed("scenario", exc.problems)) from None
         return JSONResponse(
             status_code=202, content=rec.public(), headers={"Location": f"/runs/{rec.id}"}
         )
 
-    @r.get("/runs", summary="Runs kept by this server, newest first")
+    @r.get(
+        "/runs", responses=error_responses(422), summary="Runs kept by this server, newest first"
+    )
     def list_runs(
         status: Literal["queued", "running", "done", "failed"] | None = None,
         limit: Annotated[int, Query(ge=1, le=1000)] = 100,
     ) -> dict[str, Any]:
-        """The runs this server keeps (the last ApiLimits.max_runs_kept finished ones)."""
-        return {"runs": runs.listing(status, limit), "counts": runs.counts()}
+        """The runs this server keeps, and its retention rule (ApiLimits.max_runs_kept...)."""
+        return {
+            "runs": runs.listing(status, limit),
+            "counts": runs.counts(),
+            "retention": retention_text(lim),
+        }
 
     def run_or_404(run_id: str) -> RunRecord:
         rec = runs.get(run_id)
         if rec is None:
             raise HTTPException(
                 404,
-                f"run {run_id}: not known (never submitted, or forgotten: this server keeps "
-                f"the last {lim.max_runs_kept} finished runs)",
+                f"run {run_id}: not known (never submitted, or forgotten: {retention_text(lim)})",
             )
         return rec
 
@@ -103,7 +111,7 @@ def run_routes(ctx: ApiContext) -> APIRouter:
         out: dict[str, Any] = jsonable(finished(run_id).summary)
         return out
 
-    @r.get("/runs/{run_id}/timeseries", responses=error_responses(404, 409, 422))
+    @r.get("/runs/{run_id}/timeseries", responses=error_responses(404, 409, 410, 422))
     def run_timeseries(
         run_id: RunId,
         columns: Annotated[
@@ -115,7 +123,13 @@ def run_routes(ctx: ApiContext) -> APIRouter:
     ) -> dict[str, Any]:
         """The time series as JSON columns (SI; NaN as null), decimated if asked."""
         rec = finished(run_id)
-        ser = rec.series or {}
+        if rec.series is None:
+            raise HTTPException(
+                410,
+                f"run {run_id}: its time series is no longer kept ({retention_text(lim)}); "
+                f"its summary is at /runs/{run_id}/summary",
+            )
+        ser = rec.series
         names = list(ser) if not columns else [c.strip() for c in columns.split(",") if c.strip()]
         unknown = [c for c in names if c not in ser]
         if unknown:

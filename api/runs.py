@@ -1,9 +1,17 @@
 """The API's runs: queued, flown by a bounded pool of worker processes (real JSBSim, the same
-run as `python -m app run`), kept in memory with their time series (the last ones only)."""
+run as `python -m app run`), stored in the results database (`services.run_store`) so that
+a restart keeps the finished ones' summaries and queues the unfinished ones again.
+
+Retention (stated in GET /runs and settable in `ApiLimits`): the last max_runs_kept finished
+runs keep their status and summary (in the database, across restarts); the last
+max_series_kept of them keep their time series too (in memory: not across a restart). Queued
+and running runs are never dropped."""
 
 from __future__ import annotations
 
+import contextlib
 import json
+import logging
 import multiprocessing
 import secrets
 import threading
@@ -20,9 +28,21 @@ from dynamics.scenario import Scenario
 from dynamics.scenario_input import scenario_from_dict
 from services.limits import ApiLimits
 from services.results import utc_now
+from services.run_store import RunStore, StoreUnavailableError
 from services.takeoff_run import assess, effective_scenario, prepare, with_provenance
 
 RUN_STATES = ("queued", "running", "done", "failed")
+LOG = logging.getLogger("takeoff_stand.api")
+
+
+def retention_text(limits: ApiLimits) -> str:
+    """The retention rule of runs, in words."""
+    return (
+        f"the last {limits.max_runs_kept} finished runs keep their status and summary (in the "
+        f"results database, across restarts); the last {limits.max_series_kept} of them keep "
+        "their time series (in memory, not across a restart); queued and running runs are "
+        "kept and, after a restart, queued again"
+    )
 
 
 def _run_job(scenario_json: str) -> dict[str, Any]:
@@ -69,6 +89,7 @@ class RunRecord:
             "finished_utc": self.finished_utc,
             "wall_s": self.wall_s,
             "outcome": self.summary.get("outcome") if self.summary else None,
+            "timeseries_kept": self.series is not None,
             # the data card's word on the runway ("runway too short": flown all the same)
             "card_verdict": self.summary.get("card_verdict") if self.summary else None,
             "links": {
@@ -86,11 +107,14 @@ class QueueFullError(Exception):
 class RunManager:
     """Runs queued and flown by a bounded pool of worker processes, kept in memory."""
 
-    def __init__(self, limits: ApiLimits) -> None:
+    def __init__(self, limits: ApiLimits, store: RunStore) -> None:
         self.limits = limits
+        self.store = store
         self._lock = threading.Lock()
         self._runs: OrderedDict[str, RunRecord] = OrderedDict()
         self._queue: list[str] = []
+        self._store_warned = False
+        self.requeued = self._load()
         self._wake = threading.Condition(self._lock)
         self._pool: ProcessPoolExecutor | None = None
         self._closed = False
@@ -100,6 +124,48 @@ class RunManager:
         ]
         for t in self._threads:
             t.start()
+
+    def _load(self) -> int:
+        """The stored runs into memory; unfinished ones queued again. Their count."""
+        if self.store.problem:
+            LOG.warning("API runs: %s; new runs are refused (503)", self.store.problem)
+            return 0
+        try:
+            rows = self.store.rows()
+        except StoreUnavailableError as exc:
+            self.store.problem = str(exc)
+            LOG.warning("API runs: %s; new runs are refused (503)", exc)
+            return 0
+        for row in rows:
+            rec = RunRecord(
+                row["id"], row["scenario_name"], row["scenario_hash"], row["scenario_json"]
+            )
+            rec.status, rec.reason = row["status"], row["reason"]
+            rec.submitted_utc, rec.started_utc = row["submitted_utc"], row["started_utc"]
+            rec.finished_utc, rec.wall_s, rec.summary = (
+                row["finished_utc"],
+                row["wall_s"],
+                row["summary"],
+            )
+            if rec.status not in ("done", "failed"):
+                rec.status, rec.started_utc = "queued", None
+                rec.reason = "queued again after a restart"
+                self._queue.append(rec.id)
+            self._runs[rec.id] = rec
+        try:
+            self.store.delete(self._evict())  # the rule as set now (it may have been lowered)
+        except StoreUnavailableError as exc:
+            LOG.warning("API runs: %s", exc)
+        return len(self._queue)
+
+    def _store_write(self, run_id: str, **fields: Any) -> None:
+        """Update a stored run; a database gone bad is logged once, the run stays in memory."""
+        try:
+            self.store.update(run_id, **fields)
+        except StoreUnavailableError as exc:
+            if not self._store_warned:
+                self._store_warned = True
+                LOG.warning("API runs: %s; runs finishing now are kept in memory only", exc)
 
     def _get_pool(self) -> ProcessPoolExecutor:
         with self._lock:
@@ -111,7 +177,8 @@ class RunManager:
             return self._pool
 
     def submit(self, sc: Scenario) -> RunRecord:
-        """Queue a run; QueueFullError when the queue is at its limit."""
+        """Queue a run (stored first); QueueFullError when the queue is at its limit,
+        StoreUnavailableError when the results database cannot store it."""
         # the hash of the scenario as flown (defaults filled in), the one its summary carries
         flown_hash = effective_scenario(sc).content_hash()
         rec = RunRecord(secrets.token_hex(8), sc.name, flown_hash, sc.model_dump_json())
@@ -124,6 +191,23 @@ class RunManager:
                     f"{pending} runs are queued or running (this server's limit is "
                     f"{self.limits.max_pending_runs}); retry when some are done"
                 )
+            if self.store.problem:
+                raise StoreUnavailableError(self.store.problem)
+            self.store.insert(
+                {
+                    "id": rec.id,
+                    "status": rec.status,
+                    "reason": rec.reason,
+                    "scenario_name": rec.scenario_name,
+                    "scenario_hash": rec.scenario_hash,
+                    "scenario_json": rec.scenario_json,
+                    "submitted_utc": rec.submitted_utc,
+                    "started_utc": None,
+                    "finished_utc": None,
+                    "wall_s": None,
+                    "summary": None,
+                }
+            )
             self._runs[rec.id] = rec
             self._queue.append(rec.id)
             self._wake.notify()
@@ -156,7 +240,8 @@ class RunManager:
                 if self._closed:
                     return
                 rec = self._runs[self._queue.pop(0)]
-                rec.status, rec.started_utc = "running", utc_now()
+                rec.status, rec.started_utc, rec.reason = "running", utc_now(), ""
+            self._store_write(rec.id, status="running", reason="", started_utc=rec.started_utc)
             t0 = time.perf_counter()
             try:
                 res = self._get_pool().submit(_run_job, rec.scenario_json).result()
@@ -178,19 +263,36 @@ class RunManager:
                     rec.status = "done"
                     if rec.summary and rec.summary.get("outcome") == "diverged":
                         rec.reason = str(rec.summary.get("outcome_reason", "diverged"))
-                self._evict()
+                forgotten = self._evict()
+                if self._closed and rec.status == "failed":
+                    continue  # stopped with the server: stays queued in the database
+            self._store_write(
+                rec.id,
+                status=rec.status,
+                reason=rec.reason,
+                finished_utc=rec.finished_utc,
+                wall_s=rec.wall_s,
+                summary=rec.summary,
+            )
+            # a delete that fails is done at the next finish, or at the next start
+            with contextlib.suppress(StoreUnavailableError):
+                self.store.delete(forgotten)
 
-    def _evict(self) -> None:
+    def _evict(self) -> list[str]:
+        """Apply the retention rule in memory; the ids of runs forgotten."""
         finished = [k for k, r in self._runs.items() if r.status in ("done", "failed")]
-        for k in finished[: max(0, len(finished) - self.limits.max_runs_kept)]:
+        for k in finished[: max(0, len(finished) - self.limits.max_series_kept)]:
+            self._runs[k].series = None
+        gone = finished[: max(0, len(finished) - self.limits.max_runs_kept)]
+        for k in gone:
             del self._runs[k]
+        return gone
 
     def close(self) -> None:
-        """Stop the workers; queued runs fail with a reason, running ones are abandoned."""
+        """Stop the workers; queued runs stay queued in the database (queued again at the next
+        start), running ones finish first."""
         with self._lock:
             self._closed = True
-            for rid in self._queue:
-                self._runs[rid].status, self._runs[rid].reason = "failed", "the server stopped"
             self._queue.clear()
             self._wake.notify_all()
             pool, self._pool = self._pool, None

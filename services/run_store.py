@@ -1,0 +1,136 @@
+"""The API's runs in the results database (table `api_runs`), so that they survive a restart.
+
+One row per run: its status, the scenario as submitted, and once finished its summary (the
+time series are not stored: they stay in memory). A queued or running run is stored when it
+is accepted; after a restart it is queued again. The retention rule (the caller's: the last
+`ApiLimits.max_runs_kept` finished runs) deletes the oldest finished rows, never a queued one.
+
+A database that cannot be used (corrupt, read-only, another program's file, a folder) makes
+`StoreUnavailableError`, whose message names the file and what to do; the API answers it 503.
+"""
+
+from __future__ import annotations
+
+import json
+import sqlite3
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+from services.output import jsonable
+
+SCHEMA = """
+CREATE TABLE IF NOT EXISTS api_runs (
+    id TEXT PRIMARY KEY,
+    status TEXT NOT NULL,
+    reason TEXT NOT NULL,
+    scenario_name TEXT NOT NULL,
+    scenario_hash TEXT NOT NULL,
+    scenario_json TEXT NOT NULL,
+    submitted_utc TEXT NOT NULL,
+    started_utc TEXT,
+    finished_utc TEXT,
+    wall_s REAL,
+    summary_json TEXT
+);
+"""
+COLUMNS = (
+    "id",
+    "status",
+    "reason",
+    "scenario_name",
+    "scenario_hash",
+    "scenario_json",
+    "submitted_utc",
+    "started_utc",
+    "finished_utc",
+    "wall_s",
+    "summary",
+)
+
+
+class StoreUnavailableError(Exception):
+    """The results database cannot be used; the message names the file and what to do."""
+
+
+def db_problem(path: Path, exc: BaseException) -> str:
+    """Why the database at path cannot be used, and what to do, in one line."""
+    text = str(exc) or type(exc).__name__
+    if "readonly" in text.replace("-", "").replace(" ", "") or isinstance(exc, PermissionError):
+        todo = "make it (and its folder) writable, or start the server with another --db"
+    elif "locked" in text or "busy" in text:
+        todo = "another program holds it; retry later, or start the server with another --db"
+    else:
+        todo = (
+            "it is not a results database this server can read (corrupt, or another "
+            "program's file): move it aside, or start the server with another --db"
+        )
+    return f"the results database {path} cannot be used ({text}): {todo}"
+
+
+class RunStore:
+    """The `api_runs` table of a results database file (created on first use)."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        self.problem = ""
+        """Why the database cannot be used ("" when it can)."""
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            with self._conn() as c:
+                c.executescript(SCHEMA)
+        except StoreUnavailableError as exc:
+            self.problem = str(exc)
+
+    @contextmanager
+    def _conn(self) -> Iterator[sqlite3.Connection]:
+        try:
+            c = sqlite3.connect(self.path, timeout=10.0)
+        except (sqlite3.Error, OSError) as exc:
+            raise StoreUnavailableError(db_problem(self.path, exc)) from None
+        try:
+            yield c
+            c.commit()
+        except (sqlite3.Error, OSError) as exc:
+            raise StoreUnavailableError(db_problem(self.path, exc)) from None
+        finally:
+            c.close()
+
+    def insert(self, row: dict[str, Any]) -> None:
+        """Store a new run (its keys: COLUMNS; summary a dict or None)."""
+        vals = [row[k] for k in COLUMNS]
+        vals[-1] = None if row["summary"] is None else json.dumps(jsonable(row["summary"]))
+        with self._conn() as c:
+            c.execute(f"INSERT INTO api_runs VALUES ({','.join('?' * len(COLUMNS))})", vals)
+
+    def update(self, run_id: str, **fields: Any) -> None:
+        """Change stored fields of a run (summary a dict)."""
+        if "summary" in fields:
+            s = fields.pop("summary")
+            fields["summary_json"] = None if s is None else json.dumps(jsonable(s))
+        sets = ", ".join(f"{k} = ?" for k in fields)
+        with self._conn() as c:
+            c.execute(f"UPDATE api_runs SET {sets} WHERE id = ?", [*fields.values(), run_id])
+
+    def delete(self, run_ids: list[str]) -> None:
+        """Forget runs."""
+        if not run_ids:
+            return
+        with self._conn() as c:
+            c.executemany("DELETE FROM api_runs WHERE id = ?", [(i,) for i in run_ids])
+
+    def rows(self) -> list[dict[str, Any]]:
+        """Every stored run, oldest first (summary as a dict or None)."""
+        with self._conn() as c:
+            got = c.execute(
+                "SELECT id, status, reason, scenario_name, scenario_hash, scenario_json, "
+                "submitted_utc, started_utc, finished_utc, wall_s, summary_json "
+                "FROM api_runs ORDER BY rowid"
+            ).fetchall()
+        out = []
+        for r in got:
+            d = dict(zip(COLUMNS, r, strict=True))
+            d["summary"] = None if r[-1] is None else json.loads(r[-1])
+            out.append(d)
+        return out
