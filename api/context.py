@@ -5,8 +5,9 @@ the limits and who may change state; the operator check and the request-body rea
 annotations at run time, and they name the bearer scheme defined below.)
 """
 
+import logging
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Annotated, Any, TypeVar
 
 from fastapi import Depends, HTTPException, Request
@@ -20,9 +21,11 @@ from api.runs import RunManager
 from services.auth import AccessPolicy
 from services.library import ScenarioLibrary
 from services.limits import ApiLimits
+from services.throttle import FailureThrottle
 
 E = TypeVar("E", bound=RunEnvelope)
 BEARER = HTTPBearer(auto_error=False, description="the operator token")
+LOG = logging.getLogger("takeoff_stand.api")
 
 
 @dataclass
@@ -34,15 +37,18 @@ class ApiContext:
     library: ScenarioLibrary
     limits: ApiLimits
     policy: AccessPolicy
+    throttle: FailureThrottle = field(default_factory=FailureThrottle)
+    """Wrong operator tokens per client address (429 beyond its window's allowance)."""
 
     def operator_check(self) -> Callable[..., None]:
         """A route dependency refusing a state change the access policy does not allow."""
-        policy = self.policy
+        policy, throttle = self.policy, self.throttle
 
         def operator(
+            request: Request,
             creds: Annotated[HTTPAuthorizationCredentials | None, Depends(BEARER)],
         ) -> None:
-            """Refuse a state change the access policy does not allow (401 / 403)."""
+            """Refuse a state change the access policy does not allow (401 / 403 / 429)."""
             if policy.open:
                 return
             if policy.read_only:
@@ -58,7 +64,20 @@ class ApiContext:
                     "'Authorization: Bearer <token>'",
                     headers={"WWW-Authenticate": "Bearer"},
                 )
+            address = request.client.host if request.client else "(unknown)"
+            wait_s = throttle.retry_after_s(address)
+            if wait_s > 0:  # not compared: guessing gets no answer until the window ends
+                raise HTTPException(
+                    429,
+                    f"too many wrong operator tokens from {address} (this server allows "
+                    f"{throttle.max_failures} per {throttle.window_s:g} s); retry in "
+                    f"{wait_s:.0f} s",
+                    headers={"Retry-After": throttle.retry_after_header(address)},
+                )
             if not policy.allows(creds.credentials):
+                line = throttle.failure(address)
+                if line:
+                    LOG.warning("API: %s", line)
                 raise HTTPException(403, "the operator token was refused")
 
         return operator

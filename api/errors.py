@@ -9,7 +9,7 @@ from typing import Any
 
 from fastapi import HTTPException, Request
 from fastapi.responses import JSONResponse
-from pydantic import BaseModel
+from pydantic import BaseModel, Field
 from starlette.requests import ClientDisconnect
 
 from dynamics.scenario_fields import field_range
@@ -21,6 +21,19 @@ class BadInputError(Exception):
     def __init__(self, problems: list[str]) -> None:
         super().__init__("\n".join(problems))
         self.problems = problems
+
+
+class Problem(BaseModel):
+    """One problem of a refused request: the field it is about and the message naming it."""
+
+    field: str = Field(description="the field, dotted (e.g. scenario.mass.gross_kg), or (body)")
+    message: str = Field(description="the field, the value given and what is allowed")
+
+
+class BadInputBody(BaseModel):
+    """The 422 answer: one problem per field."""
+
+    detail: list[Problem]
 
 
 def problem(message: str) -> dict[str, str]:
@@ -112,8 +125,24 @@ def route_bounds(request: Request) -> Bounds:
     return out
 
 
+def is_json_type(content_type: str) -> bool:
+    """True for application/json or application/<something>+json (parameters ignored)."""
+    media = content_type.split(";", 1)[0].strip().lower()
+    return media == "application/json" or (
+        media.startswith("application/") and media.endswith("+json")
+    )
+
+
 async def read_json(request: Request, max_bytes: int) -> Any:
-    """The request body as JSON, read at most max_bytes (413 beyond, 422 when not JSON)."""
+    """The request body as JSON, read at most max_bytes (413 beyond, 422 when not JSON, 415
+    when not declared JSON: a page of another site may send text/plain without asking)."""
+    ctype = request.headers.get("content-type", "")
+    if not is_json_type(ctype):
+        raise HTTPException(
+            415,
+            f"the body must be sent as application/json (Content-Type given: "
+            f"{short_repr(ctype, 60) if ctype else 'none'})",
+        )
     chunks, n = [], 0
     try:
         async for chunk in request.stream():
@@ -147,11 +176,17 @@ def error_responses(*codes: int) -> dict[int | str, dict[str, Any]]:
         403: "token refused, or the server is read-only",
         404: "not known",
         409: "not finished yet, or failed",
+        410: "no longer kept (the retention rule is in the message)",
         413: "request body, or trials, over this server's limit",
+        415: "the body is not declared as application/json",
         422: "bad input: one message per field",
-        429: "too many runs or campaigns at once; retry later",
+        429: "too many runs or campaigns at once, or too many wrong tokens; retry later",
+        503: "the results database cannot be used (the message names it and what to do)",
     }
-    return {c: {"description": text[c]} for c in codes}
+    out: dict[int | str, dict[str, Any]] = {c: {"description": text[c]} for c in codes}
+    if 422 in out:
+        out[422]["model"] = BadInputBody
+    return out
 
 
 def body_spec(model: type[BaseModel]) -> dict[str, Any]:

@@ -46,13 +46,19 @@ class CampaignEnvelope(RunEnvelope, StatsOptions):
 
     model_config = ConfigDict(extra="forbid", frozen=False)
 
+    # strict: a boolean (or a numeric string) is not a count; JSON integers only
     trials: int = Field(
         default=API_CAMPAIGN.default_trials,
         ge=1,
+        strict=True,
         description="trials of the campaign (this server's limit: 413 above)",
     )
     seed: int | None = Field(
-        default=None, ge=0, le=SEED_MAX, description="campaign seed; none: drawn and returned"
+        default=None,
+        ge=0,
+        le=SEED_MAX,
+        strict=True,
+        description="campaign seed; none: drawn and returned",
     )
 
     def options(self) -> StatsOptions:

@@ -12,7 +12,11 @@ from fastapi import Path as PathParam
 from api.context import ApiContext
 from api.errors import BadInputError, error_responses
 from dynamics.scenario_input import ScenarioError, load_scenario_dict, scenario_from_dict
+from services.library import NAME_RE, NAME_RULE
 from services.output import jsonable
+
+SCENARIO_REF_RE = NAME_RE.pattern.removesuffix("$") + r"(\.toml)?$"
+"""A scenario name in a path, as the library enforces it: its documented pattern and length."""
 
 
 def scenario_routes(ctx: ApiContext) -> APIRouter:
@@ -31,7 +35,15 @@ def scenario_routes(ctx: ApiContext) -> APIRouter:
         }
 
     @r.get("/scenarios/{name}", responses=error_responses(404, 422))
-    def get_scenario(name: Annotated[str, PathParam(max_length=200)]) -> dict[str, Any]:
+    def get_scenario(
+        name: Annotated[
+            str,
+            PathParam(
+                pattern=SCENARIO_REF_RE,
+                description=f"a scenario name: {NAME_RULE} (with or without .toml)",
+            ),
+        ],
+    ) -> dict[str, Any]:
         """A scenario by name: its validated content (or the file's problems) and [expect]."""
         try:
             entry = library.find(name)

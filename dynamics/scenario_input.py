@@ -7,6 +7,7 @@ and what is allowed, all at once.
 
 from __future__ import annotations
 
+import sys
 import tomllib
 from pathlib import Path
 from typing import Any
@@ -110,7 +111,16 @@ def apply_overrides(data: dict[str, Any], overrides: list[str]) -> dict[str, Any
             problems.append(f"--set {item!r}: empty key")
             continue
         try:
-            set_dotted(data, key, parse_set_value(text.strip()))
+            value = parse_set_value(text.strip())
+        except ValueError:  # e.g. an integer of more digits than Python converts
+            problems.append(
+                f"{key}: not a usable number (given "
+                f"{len(text.strip())} characters; allowed: at most {sys.get_int_max_str_digits()} "
+                "digits)"
+            )
+            continue
+        try:
+            set_dotted(data, key, value)
         except ScenarioError as exc:
             problems.extend(exc.problems)
     if problems:
