@@ -29,7 +29,7 @@ from app.sensor_commands import CONDITION_CHOICES, cmd_sensor_accuracy
 from dynamics.prediction_settings import CORRECTIONS
 from dynamics.scenario_fields import choices, literal_values
 from services.library import DEFAULT_DB, USER_SCENARIOS_DIR
-from services.limits import CLI_CAMPAIGN
+from services.limits import CLI_CAMPAIGN, ApiLimits
 from services.navigation_accuracy import PARTS
 from services.sensor_accuracy import SETUPS
 from services.series_campaign import SeriesOptions
@@ -100,6 +100,40 @@ def make_parser() -> argparse.ArgumentParser:
     )
     sv.add_argument("--no-ui", action="store_true", help="serve the HTTP API alone")
     sv.add_argument("--db", default=str(DEFAULT_DB), help="results database (SQLite) of campaigns")
+    api_lim = ApiLimits()
+    sv.add_argument(
+        "--allowed-hosts",
+        metavar="NAMES",
+        help="comma-separated names a request's Host may carry (default: bound to loopback, "
+        "127.0.0.1,localhost,::1; beyond it, any: '*')",
+    )
+    sv.add_argument(
+        "--allowed-origins",
+        metavar="ORIGINS",
+        help="comma-separated origins (scheme://name:port) of other pages allowed to call the "
+        "API (default: none; its own origin always)",
+    )
+    sv.add_argument(
+        "--api-header-timeout-s",
+        type=float,
+        default=api_lim.header_timeout_s,
+        help=f"time a connection has to send a request's headers, s (default "
+        f"{api_lim.header_timeout_s:g})",
+    )
+    sv.add_argument(
+        "--api-max-connections-per-address",
+        type=int,
+        default=api_lim.max_connections_per_address,
+        help=f"connections one client address may hold (default "
+        f"{api_lim.max_connections_per_address})",
+    )
+    sv.add_argument(
+        "--api-runs-kept",
+        type=int,
+        default=api_lim.max_runs_kept,
+        help=f"finished API runs whose summaries are kept in --db (default "
+        f"{api_lim.max_runs_kept}; the oldest beyond are deleted)",
+    )
     sv.set_defaults(func=cmd_serve)
     ca = sub.add_parser("campaign", help="statistical campaigns, stored in a results database")
     csub = ca.add_subparsers(dest="campaign_cmd", required=True)
