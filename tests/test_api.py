@@ -314,7 +314,8 @@ def test_scenario_names_cannot_leave_the_scenarios_folders(tmp_path: Path) -> No
         ]
         for p in raw_paths:
             ans = raw_http(
-                srv.port, f"GET {p} HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n".encode()
+                srv.port,
+                f"GET {p} HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n".encode(),
             )
             status = int(ans.split(b" ", 2)[1])
             assert status in (404, 422), (p, ans[:200])
@@ -406,24 +407,24 @@ def test_client_disconnecting_mid_run_leaves_the_server_healthy(
 def _disconnects(srv: ApiServer, c: httpx.Client) -> None:
     rid = c.post("/runs", json={"scenario": FAST, "overrides": {"sim.seed": 11}}).json()["id"]
     with socket.create_connection(("127.0.0.1", srv.port)) as s:  # dropped long-poll
-        s.sendall(f"GET /runs/{rid}?wait_s=20 HTTP/1.1\r\nHost: x\r\n\r\n".encode())
+        s.sendall(f"GET /runs/{rid}?wait_s=20 HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n".encode())
         time.sleep(0.3)
     with socket.create_connection(("127.0.0.1", srv.port)) as s:  # half a body, then gone
         s.sendall(
-            b"POST /runs HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
+            b"POST /runs HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\n"
             b'Content-Length: 900\r\n\r\n{"scenario": "tab'
         )
         time.sleep(0.3)
     with socket.create_connection(("127.0.0.1", srv.port)) as s:  # submits, leaves at once
         body = json.dumps({"scenario": FAST, "overrides": {"sim.seed": 12}}).encode()
         s.sendall(
-            b"POST /runs HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
+            b"POST /runs HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\n"
             + f"Content-Length: {len(body)}\r\n\r\n".encode()
             + body
         )
     assert wait_done(c, rid)["status"] == "done"
     with socket.create_connection(("127.0.0.1", srv.port)) as s:  # a reader gone mid-download
-        s.sendall(f"GET /runs/{rid}/timeseries HTTP/1.1\r\nHost: x\r\n\r\n".encode())
+        s.sendall(f"GET /runs/{rid}/timeseries HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n".encode())
         s.recv(100)
     assert c.get("/health").json()["status"] == "ok"
     r = c.post("/runs", json={"scenario": FAST, "overrides": {"sim.seed": 13}})
@@ -459,7 +460,7 @@ def test_thousands_of_malformed_requests(server: tuple[ApiServer, httpx.Client])
     for cl in ("abc", "-1", "99999999999999999999", "1e3"):  # declared lengths a client refuses
         ans = raw_http(
             srv.port,
-            f"POST /runs HTTP/1.1\r\nHost: x\r\nContent-Length: {cl}\r\n\r\n{{}}".encode(),
+            f"POST /runs HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Length: {cl}\r\n\r\n{{}}".encode(),
             timeout_s=3,
         )
         assert ans.startswith(b"HTTP/1.1 4"), (cl, ans[:100])
