@@ -55,7 +55,6 @@ from api.errors import (
     BodySizeLimit,
     bad_input_response,
     format_request_errors,
-    problem,
     route_bounds,
 )
 from api.requests import CampaignRequest, RunRequest
@@ -65,8 +64,8 @@ from api.scenario_routes import scenario_routes
 from services.auth import AccessPolicy, OriginPolicy
 from services.library import SCENARIOS_DIR, USER_SCENARIOS_DIR, ScenarioLibrary
 from services.limits import ApiLimits
-from services.results import ResultsDatabaseError
-from services.run_store import RunStore, StoreUnavailableError, db_problem
+from services.results import ResultsDatabaseError, database_error
+from services.run_store import RunStore
 from services.throttle import FailureThrottle
 
 API_VERSION = "1"
@@ -161,13 +160,9 @@ def create_app(
             exc.headers = {**(exc.headers or {}), "Allow": ", ".join(sorted(allowed))}
         return await http_exception_handler(request, exc)
 
-    @app.exception_handler(StoreUnavailableError)
-    async def _store(_: Request, exc: StoreUnavailableError) -> JSONResponse:
-        return JSONResponse(status_code=503, content={"detail": str(exc)})
-
     @app.exception_handler(sqlite3.Error)
     async def _db(_: Request, exc: sqlite3.Error) -> JSONResponse:
-        return JSONResponse(status_code=503, content={"detail": db_problem(db_path, exc)})
+        return JSONResponse(status_code=503, content={"detail": str(database_error(db_path, exc))})
 
     @app.exception_handler(BadInputError)
     async def _bad(_: Request, exc: BadInputError) -> JSONResponse:
@@ -175,7 +170,7 @@ def create_app(
 
     @app.exception_handler(ResultsDatabaseError)
     async def _no_db(_: Request, exc: ResultsDatabaseError) -> JSONResponse:
-        return JSONResponse(status_code=503, content={"detail": [problem(str(exc))]})
+        return JSONResponse(status_code=503, content={"detail": str(exc)})
 
     @app.exception_handler(RequestValidationError)
     async def _invalid(request: Request, exc: RequestValidationError) -> JSONResponse:

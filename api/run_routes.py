@@ -19,7 +19,7 @@ from api.requests import RunEnvelope, RunRequest, prefixed, request_scenario
 from api.runs import QueueFullError, RunRecord, retention_text
 from dynamics.scenario_input import ScenarioError
 from services.output import jsonable
-from services.run_store import StoreUnavailableError
+from services.results import ResultsDatabaseError
 
 RUN_ID_RE = r"^[0-9a-f]{16}$"
 RunId = Annotated[str, PathParam(pattern=RUN_ID_RE, description="a run id (16 hex digits)")]
@@ -46,7 +46,7 @@ def run_routes(ctx: ApiContext) -> APIRouter:
             rec = runs.submit(sc)
         except QueueFullError as exc:
             raise HTTPException(429, str(exc), headers={"Retry-After": "2"}) from None
-        except StoreUnavailableError as exc:  # nothing queued: it could not be stored
+        except ResultsDatabaseError as exc:  # nothing queued: it could not be stored
             raise HTTPException(503, f"run not accepted: {exc}") from None
         except ScenarioError as exc:  # the defaults file's correction refuses its coefficients
             raise BadInputError(prefixed("scenario", exc.problems)) from None

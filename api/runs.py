@@ -27,8 +27,8 @@ import numpy as np
 from dynamics.scenario import Scenario
 from dynamics.scenario_input import scenario_from_dict
 from services.limits import ApiLimits
-from services.results import utc_now
-from services.run_store import RunStore, StoreUnavailableError
+from services.results import ResultsDatabaseError, utc_now
+from services.run_store import RunStore
 from services.takeoff_run import assess, effective_scenario, prepare, with_provenance
 
 RUN_STATES = ("queued", "running", "done", "failed")
@@ -132,7 +132,7 @@ class RunManager:
             return 0
         try:
             rows = self.store.rows()
-        except StoreUnavailableError as exc:
+        except ResultsDatabaseError as exc:
             self.store.problem = str(exc)
             LOG.warning("API runs: %s; new runs are refused (503)", exc)
             return 0
@@ -154,7 +154,7 @@ class RunManager:
             self._runs[rec.id] = rec
         try:
             self.store.delete(self._evict())  # the rule as set now (it may have been lowered)
-        except StoreUnavailableError as exc:
+        except ResultsDatabaseError as exc:
             LOG.warning("API runs: %s", exc)
         return len(self._queue)
 
@@ -162,7 +162,7 @@ class RunManager:
         """Update a stored run; a database gone bad is logged once, the run stays in memory."""
         try:
             self.store.update(run_id, **fields)
-        except StoreUnavailableError as exc:
+        except ResultsDatabaseError as exc:
             if not self._store_warned:
                 self._store_warned = True
                 LOG.warning("API runs: %s; runs finishing now are kept in memory only", exc)
@@ -178,7 +178,7 @@ class RunManager:
 
     def submit(self, sc: Scenario) -> RunRecord:
         """Queue a run (stored first); QueueFullError when the queue is at its limit,
-        StoreUnavailableError when the results database cannot store it."""
+        ResultsDatabaseError when the results database cannot store it."""
         # the hash of the scenario as flown (defaults filled in), the one its summary carries
         flown_hash = effective_scenario(sc).content_hash()
         rec = RunRecord(secrets.token_hex(8), sc.name, flown_hash, sc.model_dump_json())
@@ -192,7 +192,7 @@ class RunManager:
                     f"{self.limits.max_pending_runs}); retry when some are done"
                 )
             if self.store.problem:
-                raise StoreUnavailableError(self.store.problem)
+                raise ResultsDatabaseError(self.store.problem)
             self.store.insert(
                 {
                     "id": rec.id,
@@ -275,7 +275,7 @@ class RunManager:
                 summary=rec.summary,
             )
             # a delete that fails is done at the next finish, or at the next start
-            with contextlib.suppress(StoreUnavailableError):
+            with contextlib.suppress(ResultsDatabaseError):
                 self.store.delete(forgotten)
 
     def _evict(self) -> list[str]:

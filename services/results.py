@@ -87,6 +87,11 @@ COLUMNS: dict[str, tuple[str, ...]] = {
 """The results database's tables and their columns, in order (SCHEMA)."""
 
 
+STAND_TABLES_ELSEWHERE = ("api_runs",)
+"""Tables the stand keeps in the same file through other modules (services/run_store.py's
+API runs): a file holding only those is the stand's too."""
+
+
 class ResultsDatabaseError(Exception):
     """The results database cannot be used: the message names the file, what is wrong and what
     to do (the CLI exits 2 with it, the API answers 503 with it)."""
@@ -149,7 +154,8 @@ def database_problem(path: Path) -> ResultsDatabaseError | None:
         return problem
     ours = {n: cols for n, cols in tables.items() if n in COLUMNS}
     wrong = any(cols != COLUMNS[n] for n, cols in ours.items())
-    if wrong or (tables and not ours):  # tables of its own beside ours: a later version's
+    stand = ours or any(n in STAND_TABLES_ELSEWHERE for n in tables)
+    if wrong or (tables and not stand):  # tables of its own beside ours: a later version's
         return ResultsDatabaseError(
             f"results database {path}: an SQLite database of another program (tables: "
             f"{', '.join(sorted(tables))}; the stand's are campaigns and trials); give the "
@@ -246,7 +252,7 @@ class ResultsDB:
         except (sqlite3.OperationalError, sqlite3.DatabaseError) as exc:
             if isinstance(exc, sqlite3.IntegrityError | sqlite3.ProgrammingError):
                 raise
-            raise _used_error(self.path, exc) from None
+            raise database_error(self.path, exc) from None
         finally:
             c.close()
 
@@ -452,8 +458,9 @@ class ResultsDB:
         return len(rows)
 
 
-def _used_error(path: Path, exc: sqlite3.Error) -> ResultsDatabaseError:
-    """A failure of SQLite on a file that passed the checks (changed since, or busy)."""
+def database_error(path: Path, exc: sqlite3.Error | OSError) -> ResultsDatabaseError:
+    """A failure of SQLite on a file that passed the checks (changed since, or busy), with
+    the file's name and what to do."""
     text = str(exc)
     if "readonly" in text or "read-only" in text:
         return ResultsDatabaseError(

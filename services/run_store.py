@@ -5,8 +5,9 @@ time series are not stored: they stay in memory). A queued or running run is sto
 is accepted; after a restart it is queued again. The retention rule (the caller's: the last
 `ApiLimits.max_runs_kept` finished runs) deletes the oldest finished rows, never a queued one.
 
-A database that cannot be used (corrupt, read-only, another program's file, a folder) makes
-`StoreUnavailableError`, whose message names the file and what to do; the API answers it 503.
+A database that cannot be used (corrupt, read-only, another program's file, a folder) is
+refused by services/results.py's checks: `ResultsDatabaseError`, whose message names the file
+and what to do; the API answers it 503.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from services.output import jsonable
+from services.results import ResultsDatabaseError, database_error, database_problem
 
 SCHEMA = """
 CREATE TABLE IF NOT EXISTS api_runs (
@@ -50,25 +52,6 @@ COLUMNS = (
 )
 
 
-class StoreUnavailableError(Exception):
-    """The results database cannot be used; the message names the file and what to do."""
-
-
-def db_problem(path: Path, exc: BaseException) -> str:
-    """Why the database at path cannot be used, and what to do, in one line."""
-    text = str(exc) or type(exc).__name__
-    if "readonly" in text.replace("-", "").replace(" ", "") or isinstance(exc, PermissionError):
-        todo = "make it (and its folder) writable, or start the server with another --db"
-    elif "locked" in text or "busy" in text:
-        todo = "another program holds it; retry later, or start the server with another --db"
-    else:
-        todo = (
-            "it is not a results database this server can read (corrupt, or another "
-            "program's file): move it aside, or start the server with another --db"
-        )
-    return f"the results database {path} cannot be used ({text}): {todo}"
-
-
 class RunStore:
     """The `api_runs` table of a results database file (created on first use)."""
 
@@ -77,10 +60,13 @@ class RunStore:
         self.problem = ""
         """Why the database cannot be used ("" when it can)."""
         try:
+            refused = database_problem(path)
+            if refused is not None:
+                raise refused
             path.parent.mkdir(parents=True, exist_ok=True)
             with self._conn() as c:
                 c.executescript(SCHEMA)
-        except StoreUnavailableError as exc:
+        except ResultsDatabaseError as exc:
             self.problem = str(exc)
 
     @contextmanager
@@ -88,12 +74,12 @@ class RunStore:
         try:
             c = sqlite3.connect(self.path, timeout=10.0)
         except (sqlite3.Error, OSError) as exc:
-            raise StoreUnavailableError(db_problem(self.path, exc)) from None
+            raise database_error(self.path, exc) from None
         try:
             yield c
             c.commit()
         except (sqlite3.Error, OSError) as exc:
-            raise StoreUnavailableError(db_problem(self.path, exc)) from None
+            raise database_error(self.path, exc) from None
         finally:
             c.close()
 

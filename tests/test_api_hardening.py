@@ -286,13 +286,13 @@ def test_a_corrupt_database_gives_503_with_the_reason(tmp_path: Path) -> None:
         r = c.post("/runs", json={"scenario": FAST})
         assert r.status_code == 503, r.text
         msg = r.json()["detail"]
-        assert str(db) in msg and "another --db" in msg
+        assert str(db) in msg and "not an SQLite database" in msg
         for path in ("/campaigns", "/campaigns/0123abcd", "/campaigns/0123abcd/trials"):
             r = c.get(path)
             assert r.status_code == 503 and str(db) in r.json()["detail"], (path, r.text)
         r = c.post("/campaigns", json={"scenario": FAST, "trials": 2})
         assert r.status_code == 503
-        assert c.get("/health").json()["database"].startswith("the results database")
+        assert c.get("/health").json()["database"].startswith(f"results database {db}")
     assert db.read_bytes() == b"this is not an SQLite database\x00" * 200  # nothing written
 
 

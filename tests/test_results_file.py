@@ -198,7 +198,7 @@ def test_the_api_answers_503_with_the_same_words(tmp_path: Path) -> None:
                 c.post("/campaigns", json={"scenario": FAST, "trials": 2, "seed": 1}),
             ):
                 assert r.status_code == 503, (r.request.url, r.status_code, r.text)
-                assert r.json()["detail"][0]["message"] == want, r.text
+                assert r.json()["detail"] == want, r.text
             assert c.get("/health").status_code == 200
     finally:
         srv.stop()
