@@ -330,13 +330,14 @@ def test_replay_scrubs_the_last_run_and_shows_the_truth_at_its_end(tmp_path: Pat
         time.sleep(0.5)
         assert 2.0 < (app.replay_t or 0.0) < 40.0
         # the operator's role: a second browser is refused while the first holds it
-        app.operator = 1
-        app.views[1] = None  # type: ignore[assignment]  # a connected operator
+        app.role.arrive(1)  # a connected operator (the first in, on loopback)
+        app.role.arrive(2)
+        assert app.operator == 1
         assert "release control first" in app.take_control(2)
-        app.views.pop(1)
+        app.role.leave(1)
         assert app.take_control(2) == "" and app.operator == 2
+        assert "not connected" in app.take_control(1)  # a closed connection never operates
     finally:
-        app.views.clear()
         app.close()
 
 

@@ -2,22 +2,23 @@
 
 One browser at a time operates (starts runs, edits the draft, starts campaigns); the others see
 the same stand with a read-only panel. On loopback the first browser in operates; beyond
-loopback only the operator token grants control (services/auth.py), and a browser that gave a
-wrong token waits a moment before another try.
+loopback only the operator token grants control (services/auth.py), and after a wrong token
+every connection from that address waits a moment before another try
+(services/token_throttle.py).
+
+The role is held only by an open connection. Connects and disconnects may reach the role in
+any order (viser reports them from several threads): a browser that left is remembered (client
+ids are never reused), so its late "arrive" cannot make it the operator again.
 """
 
 from __future__ import annotations
 
-import math
-import time
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from contextlib import AbstractContextManager
 from typing import Any, Protocol
 
 from services.auth import AccessPolicy
-
-TOKEN_RETRY_S = 1.0
-"""A browser that gave a wrong operator token waits this long before another try, s."""
+from services.token_throttle import TokenThrottle
 
 
 class Panel(Protocol):
@@ -35,24 +36,47 @@ class OperatorRole:
         access: AccessPolicy,
         lock: AbstractContextManager[Any],
         panels: Mapping[int, Panel],
+        throttle: TokenThrottle | None = None,
+        address_of: Callable[[int], str | None] | None = None,
     ) -> None:
         self.access = access
         self.holder: int | None = None  # the operating browser's client id
-        self._lock = lock  # the stand's lock, which also guards `panels`
-        self._panels = panels  # the connected browsers' panels by client id (the stand's own)
-        self._token_refused: dict[int, float] = {}  # browser -> time of its last wrong token
+        self._lock = lock  # guards the role's state (held briefly, never while building)
+        self._panels = panels  # the built panels by client id (the stand's own)
+        self._open: set[int] = set()  # connected and not yet gone
+        self._closed: set[int] = set()  # gone: a late arrive of theirs is ignored
+        self.throttle = throttle if throttle is not None else TokenThrottle()
+        self._address_of = address_of  # a browser's client address (throttling by address)
 
-    def arrive(self, client_id: int) -> None:
-        """A browser connected: on loopback it operates when nobody connected does."""
+    def arrive(self, client_id: int) -> bool:
+        """A browser connected: on loopback it operates when nobody connected does; True when
+        that changed the holder."""
         with self._lock:
-            if self.access.open and (self.holder is None or self.holder not in self._panels):
+            if client_id in self._closed:
+                return False
+            self._open.add(client_id)
+            if self.access.open and (self.holder is None or self.holder not in self._open):
                 self.holder = client_id
+                return True
+            return False
 
     def leave(self, client_id: int) -> None:
         """A browser disconnected: when it operated, another browser may take control."""
         with self._lock:
+            self._open.discard(client_id)
+            self._closed.add(client_id)
             if self.holder == client_id:
                 self.holder = None
+
+    def connected(self) -> set[int]:
+        """The browsers connected now (by client id)."""
+        with self._lock:
+            return set(self._open)
+
+    def address(self, client_id: int) -> str:
+        """The address a browser connects from (its client id when unknown)."""
+        a = self._address_of(client_id) if self._address_of is not None else None
+        return a if a else f"client {client_id}"
 
     def take(self, client_id: int, token: str | None = None) -> str:
         """Give the operator's role to a browser if nobody holds it and the access policy
@@ -60,16 +84,18 @@ class OperatorRole:
         if self.access.read_only:
             return f"read-only: {self.access.describe()}"
         if not self.access.open:
-            now = time.monotonic()
-            if now - self._token_refused.get(client_id, -math.inf) < TOKEN_RETRY_S:
-                return f"wait {TOKEN_RETRY_S:g} s after a wrong token before trying again"
+            address = self.address(client_id)
+            if self.throttle.wait_s(address) > 0:
+                return f"wait {self.throttle.retry_s:g} s after a wrong token before trying again"
             if not token:
                 return "enter the operator token to take control"
             if not self.access.allows(token):
-                self._token_refused[client_id] = now
+                self.throttle.wrong(address)
                 return "wrong operator token: control not granted"
         with self._lock:
-            if self.holder is not None and self.holder in self._panels:
+            if client_id not in self._open:
+                return "this browser is not connected"
+            if self.holder is not None and self.holder in self._open:
                 if self.holder == client_id:
                     return ""
                 return "another browser is the operator: it must release control first"
