@@ -11,8 +11,10 @@ with a read-only panel.
 from __future__ import annotations
 
 import errno
+import queue
 import threading
 import time
+import warnings
 from bisect import bisect_left
 from pathlib import Path
 from typing import Any
@@ -28,17 +30,30 @@ from services.coefficient_search import fit_correction, search_energy_gains
 from services.debrief import debrief_lines
 from services.library import DEFAULT_DB, ScenarioLibrary
 from services.net import PortBusyError, check_port_free
+from services.origins import OriginPolicy, load_allowed_origins
 from services.session import LiveRun, StandSession
 from ui.client_view import ClientView
 from ui.fields import Draft, FieldSpec, panel_fields
+from ui.guard import install as install_guard
+from ui.guard import is_live, peer_address, register, unregister
 from ui.operator_role import OperatorRole
 from ui.snapshot import Snapshot, extrapolated
 from ui.stats_panel import StatsController, StatsView
 from ui.units import System, fmt_length, fmt_speed
 
+# a panel built for a browser that left meanwhile: viser drops its messages, and so do we
+warnings.filterwarnings(
+    "ignore", message=r"Queued a \w+ on a closed connection", category=UserWarning
+)
+
 PUBLISH_HZ = 30.0
 """How often the browsers are updated, per second (viser delivers up to ~56/s)."""
 REPLAY_MAX_ACCELERATION = 32.0
+BUILD_DELAY_S = 0.3
+"""A browser's panel is built this long after it connected, s, and only if it still is (a
+connection that aborts at once costs no panel)."""
+SWEEP_S = 1.0
+"""How often connections viser reported but already closed are dropped, s."""
 
 
 class StandServer:
@@ -53,8 +68,10 @@ class StandServer:
         publish_hz: float = PUBLISH_HZ,
         db_path: Path | None = None,
         access: AccessPolicy | None = None,
+        allowed_origins: tuple[str, ...] | None = None,
     ) -> None:
         check_port_free(host, port)
+        install_guard()  # a foreign Origin or Host refused with 403 (ui/guard.py)
         # beyond loopback only the operator token grants control (services/auth.py)
         policy = access if access is not None else AccessPolicy(host, load_operator_token())
         self.server = viser.ViserServer(host=host, port=port, verbose=False)
@@ -62,6 +79,9 @@ class StandServer:
             self.server.stop()
             raise PortBusyError(errno.EADDRINUSE, f"port {port} on {host} is busy")
         self.host, self.port = host, self.server.get_port()
+        origins = load_allowed_origins() if allowed_origins is None else allowed_origins
+        self.origins = OriginPolicy.of(self.port, origins)
+        register(self.port, self.origins)
         self.server.gui.configure_theme(
             control_width="large", show_logo=False, show_share_button=False
         )
@@ -78,7 +98,14 @@ class StandServer:
         self.draft = Draft.of(scenario)
         self.loaded_name = scenario.name
         self.views: dict[int, ClientView] = {}
-        self.role = OperatorRole(policy, self.lock, self.views)  # which browser operates
+        # which browser operates; its own small lock, never held while a panel is built
+        self.role = OperatorRole(
+            policy,
+            threading.Lock(),
+            self.views,
+            address_of=lambda client_id: peer_address(self.server, client_id),
+        )
+        self._builds: queue.Queue[tuple[float, viser.ClientHandle | None]] = queue.Queue()
         self.replay_t: float | None = None  # None: live; else the replayed run's time, s
         self.replay_playing = False
         self.job: str = ""  # the running coefficient search, if any
@@ -95,6 +122,8 @@ class StandServer:
         self._stop = threading.Event()
         self._pub = threading.Thread(target=self._publish_loop, name="stand-publish", daemon=True)
         self._pub.start()
+        self._builder = threading.Thread(target=self._build_loop, name="stand-panels", daemon=True)
+        self._builder.start()
 
     @property
     def url(self) -> str:
@@ -105,24 +134,76 @@ class StandServer:
     def close(self) -> None:
         """Stop publishing, the simulation and the web server."""
         self._stop.set()
+        self._builds.put((0.0, None))
         self._pub.join(timeout=5.0)
+        self._builder.join(timeout=5.0)
+        unregister(self.port)
         self.stats.close()
         self.session.close()
         self.server.stop()
 
     # --- browsers --------------------------------------------------------------------------------
-    def _connect(self, client: viser.ClientHandle) -> None:
-        with self.lock:
-            self.role.arrive(client.client_id)  # on loopback the first browser in operates
-            view = ClientView(self, client)
-            self.views[client.client_id] = view
-        self.role.refresh()
+    # viser awaits these two on its event loop, in the order the connection saw them: they only
+    # note the event (no lock held for long, nothing built); the panel is built by one thread of
+    # ours (`_build_loop`), never on viser's thread pool, where the operator's clicks run.
+    async def _connect(self, client: viser.ClientHandle) -> None:
+        if not is_live(self.server, client.client_id):
+            return  # reported after its connection closed: no panel, no role
+        if self.role.arrive(client.client_id):  # on loopback the first browser in operates
+            self._builds.put((0.0, None))  # the other panels say who operates now
+        self._builds.put((time.monotonic() + BUILD_DELAY_S, client))
 
-    def _disconnect(self, client: viser.ClientHandle) -> None:
+    async def _disconnect(self, client: viser.ClientHandle) -> None:
+        was_operator = self.role.is_operator(client.client_id)
+        self.role.leave(client.client_id)  # gone: another browser may take control
+        self.views.pop(client.client_id, None)
+        if was_operator:
+            self._builds.put((0.0, None))
+
+    def _build_loop(self) -> None:
+        """Build the panels of browsers still connected after BUILD_DELAY_S, one at a time;
+        a (0, None) entry refreshes who operates; every SWEEP_S drop closed connections."""
+        next_sweep = time.monotonic() + SWEEP_S
+        while not self._stop.is_set():
+            if time.monotonic() >= next_sweep:
+                next_sweep = time.monotonic() + SWEEP_S
+                self._sweep()
+            try:
+                due, client = self._builds.get(timeout=SWEEP_S)
+            except queue.Empty:
+                continue
+            if self._stop.is_set():
+                return
+            if client is None:
+                self.role.refresh()
+                continue
+            if self._stop.wait(max(0.0, due - time.monotonic())):
+                return
+            try:
+                self._build(client)
+            except Exception as exc:  # a browser that left mid-build, or a drawing problem
+                if is_live(self.server, client.client_id):
+                    print(f"stand: panel error: {type(exc).__name__}: {exc}")
+
+    def _build(self, client: viser.ClientHandle) -> None:
+        cid = client.client_id
+        if cid not in self.role.connected() or not is_live(self.server, cid):
+            return  # gone before its turn: nothing to build
+        view = ClientView(self, client)  # outside the stand's lock: clicks are not held up
         with self.lock:
-            self.views.pop(client.client_id, None)
-            self.role.leave(client.client_id)  # gone: another browser may take control
-        self.role.refresh()
+            if cid not in self.role.connected():
+                return
+            self.views[cid] = view
+            view.sync_values()  # edits made while it was built
+        view.set_editable(self.role.is_operator(cid))
+
+    def _sweep(self) -> None:
+        """Forget browsers whose connection closed without viser reporting it to us."""
+        for cid in self.role.connected():
+            if not is_live(self.server, cid):
+                self._builds.put((0.0, None))
+                self.role.leave(cid)
+                self.views.pop(cid, None)
 
     @property
     def operator(self) -> int | None:
@@ -294,9 +375,18 @@ def serve(
     path_note: str = "",
     db_path: Path | None = None,
     access: AccessPolicy | None = None,
+    allowed_origins: tuple[str, ...] | None = None,
 ) -> None:
     """Run the stand until interrupted (Ctrl-C)."""
-    app = StandServer(scenario, host, port, library, db_path=db_path, access=access)
+    app = StandServer(
+        scenario,
+        host,
+        port,
+        library,
+        db_path=db_path,
+        access=access,
+        allowed_origins=allowed_origins,
+    )
     print(
         f"takeoff stand: {app.url}  (scenario {scenario.name}{path_note}; Ctrl-C stops)", flush=True
     )
