@@ -52,12 +52,23 @@ def _until(cond: Any, timeout_s: float) -> bool:
     return bool(cond())
 
 
-def _in_thread(fn: Any) -> Any:
-    """fn() in a thread of its own (Playwright's loop holds this one); its result."""
+def _run(coro: Any) -> Any:
+    """Run a coroutine to its end in a thread of its own (once a test of this module opened
+    Chromium, Playwright's event loop holds the main thread); its result, or its exception."""
     out: list[Any] = []
-    t = threading.Thread(target=lambda: out.append(fn()))
+    err: list[BaseException] = []
+
+    def go() -> None:
+        try:
+            out.append(asyncio.run(coro))
+        except BaseException as exc:
+            err.append(exc)
+
+    t = threading.Thread(target=go)
     t.start()
     t.join()
+    if err:
+        raise err[0]
     return out[0] if out else None
 
 
@@ -130,7 +141,7 @@ def test_no_ghost_operator_after_churn_in_random_orders(tmp_path: Path) -> None:
         await asyncio.gather(*(one() for _ in range(250)), return_exceptions=True)
 
     try:
-        asyncio.run(scene())
+        _run(scene())
         assert _until(lambda: not app.role.connected() and not app.views, 5.0), (
             app.role.connected(),
             list(app.views),
@@ -144,15 +155,17 @@ def test_no_ghost_operator_after_churn_in_random_orders(tmp_path: Path) -> None:
             assert app.operator == cid
             await ws.close()
 
-        asyncio.run(newcomer())
+        _run(newcomer())
     finally:
         app.close()
 
 
 # --- item 1: churn does not freeze the stand --------------------------------------------------
 PANEL_BOUND_S = 5.0
-"""A browser's panel after the churn: within 5 s (the issue's bound, on a machine where a quiet
-stand shows it in 3 s); on a slower or busier machine within the quiet time + 2 s."""
+"""A browser's panel after the churn: within 5 s of the stand hearing of it, and within 5 s of
+opening the page where a quiet stand's page takes 3 s (the issue's machine); on a slower or
+busier machine that bound grows in proportion to its quiet page time."""
+QUIET_PAGE_S = 3.0
 
 
 def test_churn_then_a_browser_gets_its_panel_start_and_pace(browser: Any, tmp_path: Path) -> None:
@@ -165,7 +178,7 @@ def test_churn_then_a_browser_gets_its_panel_start_and_pace(browser: Any, tmp_pa
         quiet_s = time.perf_counter() - t0
         assert _until(lambda: not app.views, 5.0)
         t0 = time.perf_counter()
-        connected = _in_thread(lambda: asyncio.run(churn(app.port, 300, 5.0)))
+        connected = _run(churn(app.port, 300, 5.0))
         churn_s = time.perf_counter() - t0
         assert connected == 300 and churn_s < 6.0, (connected, churn_s)
         seen: dict[str, float] = {}
@@ -186,6 +199,7 @@ def test_churn_then_a_browser_gets_its_panel_start_and_pace(browser: Any, tmp_pa
         panel_s = time.perf_counter() - t0
         watcher.join()
         server_s = seen["built"] - seen["connected"]
+        from_connect_s = t0 + panel_s - seen["connected"]
         expect(page.get_by_text("You are the operator.")).to_be_visible(timeout=5_000)
         choose(page, "Time acceleration", "1")
         page.wait_for_timeout(300)
@@ -203,10 +217,12 @@ def test_churn_then_a_browser_gets_its_panel_start_and_pace(browser: Any, tmp_pa
         pace = (s1 - s0) / (w1 - w0)
         print(
             f"quiet panel {quiet_s:.2f} s; churn {churn_s:.2f} s; panel {panel_s:.2f} s "
-            f"(connect to panel built {server_s:.2f} s); start answered {start_s:.2f} s; "
+            f"(connect to panel built {server_s:.2f} s, to panel shown {from_connect_s:.2f} s); "
+            f"start answered {start_s:.2f} s; "
             f"x1 pace {pace:.4f}"
         )
-        assert panel_s < max(PANEL_BOUND_S, quiet_s + 2.0), (panel_s, quiet_s)
+        assert from_connect_s < PANEL_BOUND_S, from_connect_s
+        assert panel_s < PANEL_BOUND_S * max(1.0, quiet_s / QUIET_PAGE_S), (panel_s, quiet_s)
         assert server_s < 3.0, server_s
         assert start_s < 1.0, start_s
         assert abs(pace - 1.0) < 0.02, pace
@@ -234,7 +250,7 @@ def test_foreign_origin_or_host_is_refused_with_403(tmp_path: Path) -> None:
                     await open_client(port, origin=origin)
                 assert err.value.response.status_code == 403, origin
 
-        asyncio.run(ws_cases())
+        _run(ws_cases())
         time.sleep(0.5)
         assert app.operator is None and not app.views  # the refused never operated
     finally:
@@ -257,7 +273,7 @@ def test_allowed_origins_are_settable(tmp_path: Path) -> None:
             ws = await open_client(port, origin=origin)
             await ws.close()
 
-        asyncio.run(ws_case())
+        _run(ws_case())
     finally:
         app.close()
     p = OriginPolicy.of(8080)
@@ -291,7 +307,7 @@ def test_wrong_tokens_are_throttled_per_address_not_per_connection(
         await b.close()
 
     try:
-        asyncio.run(scene())
+        _run(scene())
     finally:
         app.close()
     err = capfd.readouterr().err
@@ -332,16 +348,12 @@ def test_restart_on_the_same_port_right_after_browsers_left(tmp_path: Path) -> N
             await ws.close()
 
     try:
-        asyncio.run(visit())
+        _run(visit())
         assert http_status(port, f"127.0.0.1:{port}") == 200
         still = connect(f"ws://127.0.0.1:{port}/", subprotocols=SUBPROTOCOLS)  # one stays on
     finally:
         app.close()
-    try:
+    with still:
         again = _stand(tmp_path, port=port)  # at once: no wait for TIME_WAIT
-        try:
-            assert again.port == port
-        finally:
-            again.close()
-    finally:
-        still.close()
+        assert again.port == port
+        again.close()
