@@ -27,7 +27,7 @@ from services.auth import AccessPolicy
 from services.library import ScenarioLibrary
 from services.origins import OriginPolicy, load_allowed_origins
 from services.token_throttle import TokenThrottle
-from ui.operator_role import OperatorRole
+from ui.operator_role import MAX_REMEMBERED, OperatorRole
 from ui.stand import StandServer
 
 TOKEN = "a-long-operator-token-for-tests"
@@ -116,6 +116,16 @@ def test_the_operator_is_never_a_closed_connection_in_any_order(open_access: boo
             else:
                 role.release(c)
             assert role.holder is None or role.holder in here, (seed, kind, c, role.holder)
+
+
+def test_the_role_remembers_closed_connections_within_bounds() -> None:
+    """Past MAX_REMEMBERED closed connections the oldest half is forgotten, the newest kept."""
+    role = OperatorRole(AccessPolicy("127.0.0.1", None), threading.Lock(), {})
+    for c in range(MAX_REMEMBERED + 1):
+        role.leave(c)
+    assert len(role._closed) <= MAX_REMEMBERED  # bounded memory under endless churn
+    assert not role.arrive(MAX_REMEMBERED) and role.holder is None
+    assert role.arrive(MAX_REMEMBERED + 5) and role.holder == MAX_REMEMBERED + 5
 
 
 def test_no_ghost_operator_after_churn_in_random_orders(tmp_path: Path) -> None:

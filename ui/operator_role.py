@@ -20,6 +20,10 @@ from typing import Any, Protocol
 from services.auth import AccessPolicy
 from services.token_throttle import TokenThrottle
 
+MAX_REMEMBERED = 100_000
+"""Closed connections remembered (viser numbers them upwards; a late connect report comes
+within moments, never 50,000 connections later)."""
+
 
 class Panel(Protocol):
     """A browser's panel as the role sees it: editable for the operator, read-only otherwise."""
@@ -65,6 +69,9 @@ class OperatorRole:
         with self._lock:
             self._open.discard(client_id)
             self._closed.add(client_id)
+            if len(self._closed) > MAX_REMEMBERED:  # ids grow: keep the newest half
+                keep = sorted(self._closed)[len(self._closed) // 2 :]
+                self._closed = set(keep)
             if self.holder == client_id:
                 self.holder = None
 
