@@ -172,9 +172,10 @@ def test_no_ghost_operator_after_churn_in_random_orders(tmp_path: Path) -> None:
 
 # --- item 1: churn does not freeze the stand --------------------------------------------------
 PANEL_BOUND_S = 5.0
-"""A browser's panel after the churn: within 5 s of the stand hearing of it, and within 5 s of
-opening the page where a quiet stand's page takes 3 s (the issue's machine); on a slower or
-busier machine that bound grows in proportion to its quiet page time."""
+"""A browser's panel after the churn: within 5 s of opening the page, and of the stand hearing
+of it, where a quiet stand's page takes 3 s (the issue's machine); on a slower or busier
+machine these grow in proportion to its quiet page time. The stand's own part, from hearing
+of the browser to its panel built, is held to 3 s on any machine."""
 QUIET_PAGE_S = 3.0
 
 
@@ -231,9 +232,10 @@ def test_churn_then_a_browser_gets_its_panel_start_and_pace(browser: Any, tmp_pa
             f"start answered {start_s:.2f} s; "
             f"x1 pace {pace:.4f}"
         )
-        assert from_connect_s < PANEL_BOUND_S, from_connect_s
-        assert panel_s < PANEL_BOUND_S * max(1.0, quiet_s / QUIET_PAGE_S), (panel_s, quiet_s)
-        assert server_s < 3.0, server_s
+        slower = max(1.0, quiet_s / QUIET_PAGE_S)  # this machine against the issue's
+        assert server_s < 3.0, server_s  # the stand's own part: not scaled
+        assert from_connect_s < PANEL_BOUND_S * slower, (from_connect_s, quiet_s)
+        assert panel_s < PANEL_BOUND_S * slower, (panel_s, quiet_s)
         assert start_s < 1.0, start_s
         assert abs(pace - 1.0) < 0.02, pace
     finally:
