@@ -107,7 +107,7 @@ def cmd_serve(args: argparse.Namespace) -> int:
                 time.sleep(0.5)
         else:
             lib = ScenarioLibrary(SCENARIOS_DIR, user_dir)
-            serve(sc, args.host, args.port, lib, db_path=db, access=access)
+            serve(sc, args.host, args.port, lib, db_path=db, access=access, origins=origins)
     except KeyboardInterrupt:
         pass
     except OSError as exc:  # the stand's port taken meanwhile, or another socket error

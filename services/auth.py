@@ -98,6 +98,15 @@ LOOPBACK_NAMES = ("127.0.0.1", "localhost", "::1")
 """The names a browser on this machine uses for a loopback server."""
 
 
+def normal_origin(origin: str) -> str:
+    """An origin as compared: lower case, no trailing slash, no default port."""
+    o = origin.strip().lower().rstrip("/")
+    for scheme, port in (("http://", ":80"), ("https://", ":443")):
+        if o.startswith(scheme) and o.endswith(port):
+            o = o[: -len(port)]
+    return o
+
+
 def host_name(host_header: str) -> str:
     """The name part of a Host header or an origin's authority ('[::1]:8081' -> '::1')."""
     h = host_header.strip().lower()
@@ -122,10 +131,13 @@ class OriginPolicy:
     allowed_origins: tuple[str, ...] = ()
 
     def hosts(self) -> tuple[str, ...]:
-        """The Host names answered ("*": any)."""
+        """The Host names answered ("*": any); an allowed origin's name always."""
         if self.allowed_hosts:
-            return tuple(h.lower() for h in self.allowed_hosts)
-        return LOOPBACK_NAMES if is_loopback(self.bind_host) else ("*",)
+            names = tuple(h.lower() for h in self.allowed_hosts)
+        else:
+            names = LOOPBACK_NAMES if is_loopback(self.bind_host) else ("*",)
+        of_origins = tuple(host_name(o.split("://", 1)[-1]) for o in self.allowed_origins)
+        return names + tuple(n for n in of_origins if n not in names)
 
     def refusal(self, host_header: str | None, origin: str | None, scheme: str = "http") -> str:
         """Why a request with these headers is refused (403), or "" when it is answered."""
@@ -138,9 +150,9 @@ class OriginPolicy:
             )
         if origin is None:
             return ""
-        o = origin.strip().lower().rstrip("/")
-        if o == f"{scheme}://{host.lower()}" or o in (
-            x.lower().rstrip("/") for x in self.allowed_origins
+        o = normal_origin(origin)
+        if o == normal_origin(f"{scheme}://{host}") or o in (
+            normal_origin(x) for x in self.allowed_origins
         ):
             return ""
         return (

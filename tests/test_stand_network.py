@@ -23,10 +23,9 @@ from websockets.exceptions import InvalidStatus
 from websockets.sync.client import connect
 
 from dynamics.scenario import Scenario
-from services.auth import AccessPolicy
+from services.auth import AccessPolicy, OriginPolicy
 from services.library import ScenarioLibrary
-from services.origins import OriginPolicy, load_allowed_origins
-from services.token_throttle import TokenThrottle
+from services.throttle import FailureThrottle
 from ui.operator_role import MAX_REMEMBERED, OperatorRole
 from ui.stand import StandServer
 
@@ -270,11 +269,10 @@ def test_foreign_origin_or_host_is_refused_with_403(tmp_path: Path) -> None:
 
 
 def test_allowed_origins_are_settable(tmp_path: Path) -> None:
-    """An origin named in the settings (or STAND_ALLOWED_ORIGINS) passes, its name as Host too."""
-    assert load_allowed_origins({"STAND_ALLOWED_ORIGINS": "http://Stand.example:80/, "}) == (
-        "http://stand.example",
-    )
-    app = _stand(tmp_path, allowed_origins=("http://stand.example:8080",))
+    """An origin named in the settings (serve's --allowed-origins) passes, its name as Host
+    too; the comparison ignores case, a trailing slash and the default port."""
+    policy = OriginPolicy("127.0.0.1", allowed_origins=("http://Stand.example:8080/",))
+    app = _stand(tmp_path, origins=policy)
     port = app.port
     try:
         origin = "http://stand.example:8080"
@@ -288,19 +286,32 @@ def test_allowed_origins_are_settable(tmp_path: Path) -> None:
         _run(ws_case())
     finally:
         app.close()
-    p = OriginPolicy.of(8080)
+    p = OriginPolicy("127.0.0.1")
     assert p.refusal("127.0.0.1:8080", "http://127.0.0.1:8080") == ""
+    assert p.refusal("stand.local:80", None) != ""  # a rebound name, even without Origin
     assert "Host" in p.refusal("rebound.example:8080", "http://rebound.example:8080")
     assert "Origin" in p.refusal("127.0.0.1:8080", "http://127.0.0.1:9999")
+    assert (
+        OriginPolicy("127.0.0.1", allowed_origins=("http://a.example:80",)).refusal(
+            "a.example", "http://A.example/"
+        )
+        == ""
+    )
 
 
 # --- item 6: wrong tokens throttled per address -----------------------------------------------
 def test_wrong_tokens_are_throttled_per_address_not_per_connection(
     tmp_path: Path, capfd: pytest.CaptureFixture[str]
 ) -> None:
-    """Two connections from one address: after a wrong token from one, the other waits too;
-    the wrong tokens are logged once a window, naming the address, never the token."""
-    app = _stand(tmp_path, host="0.0.0.0", access=AccessPolicy("0.0.0.0", TOKEN))
+    """Two connections from one address: once one has used up the address's wrong tokens of a
+    window (one here, in a 1 s window), the other waits too, even with the right token; the
+    wrong tokens are logged once a window, naming the address, never the token."""
+    app = _stand(
+        tmp_path,
+        host="0.0.0.0",
+        access=AccessPolicy("0.0.0.0", TOKEN),
+        throttle=FailureThrottle(max_failures=1, window_s=1.0),
+    )
 
     async def scene() -> None:
         a = await open_client(app.port)
@@ -310,9 +321,7 @@ def test_wrong_tokens_are_throttled_per_address_not_per_connection(
         assert app.role.address(ca) == app.role.address(cb) == "127.0.0.1"
         assert "wrong operator token" in app.take_control(ca, "guess-number-one")
         assert "wait" in app.take_control(cb, "guess-number-two")
-        assert "wait" in app.take_control(cb, TOKEN)  # even the right one, within the second
-        await asyncio.sleep(1.1)
-        assert "wrong operator token" in app.take_control(cb, "guess-number-three")
+        assert "wait" in app.take_control(cb, TOKEN)  # even the right one, within the window
         await asyncio.sleep(1.1)
         assert app.take_control(cb, TOKEN) == "" and app.operator == cb
         await a.close()
@@ -328,23 +337,6 @@ def test_wrong_tokens_are_throttled_per_address_not_per_connection(
     assert "guess" not in err and TOKEN not in err
 
 
-def test_token_throttle_logs_once_a_window() -> None:
-    """Thousands of wrong tokens from one address: one line per window with the count; another
-    address is neither throttled nor silenced by it."""
-    now = [0.0]
-    logged: list[str] = []
-    t = TokenThrottle(retry_s=1.0, log_window_s=60.0, log=logged.append, clock=lambda: now[0])
-    for _ in range(5000):
-        t.wrong("10.0.0.9")
-        now[0] += 0.002
-    assert len(logged) == 1 and "1 wrong" in logged[0] and "10.0.0.9" in logged[0]
-    assert t.wait_s("10.0.0.9") > 0 and t.wait_s("10.0.0.8") == 0
-    now[0] = 61.0
-    t.wrong("10.0.0.9")
-    assert len(logged) == 2 and "5000 wrong" in logged[1]
-
-
-# --- item 7: restart on the same port ---------------------------------------------------------
 def test_restart_on_the_same_port_right_after_browsers_left(tmp_path: Path) -> None:
     """Browsers connected, then gone, the stand stopped: a new stand on that port starts at once
     (the port left in TIME_WAIT is not 'busy')."""

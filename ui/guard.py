@@ -28,7 +28,7 @@ import websockets.asyncio.server as ws_server
 from viser.infra import _infra
 from websockets.http11 import Request, Response
 
-from services.origins import OriginPolicy
+from services.auth import OriginPolicy
 
 _guards: dict[int, OriginPolicy] = {}  # port -> the policy of the stand serving it
 _guards_lock = threading.Lock()

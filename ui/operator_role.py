@@ -2,9 +2,9 @@
 
 One browser at a time operates (starts runs, edits the draft, starts campaigns); the others see
 the same stand with a read-only panel. On loopback the first browser in operates; beyond
-loopback only the operator token grants control (services/auth.py), and after a wrong token
-every connection from that address waits a moment before another try
-(services/token_throttle.py).
+loopback only the operator token grants control (services/auth.py), and wrong tokens are
+throttled per client address as on the API (services/throttle.py: a few per window, then every
+connection from that address waits for the window's end).
 
 The role is held only by an open connection. Connects and disconnects may reach the role in
 any order (viser reports them from several threads): a browser that left is remembered (client
@@ -13,12 +13,14 @@ ids are never reused), so its late "arrive" cannot make it the operator again.
 
 from __future__ import annotations
 
+import math
+import sys
 from collections.abc import Callable, Mapping
 from contextlib import AbstractContextManager
 from typing import Any, Protocol
 
 from services.auth import AccessPolicy
-from services.token_throttle import TokenThrottle
+from services.throttle import FailureThrottle
 
 MAX_REMEMBERED = 100_000
 """Closed connections remembered (viser numbers them upwards; a late connect report comes
@@ -40,7 +42,7 @@ class OperatorRole:
         access: AccessPolicy,
         lock: AbstractContextManager[Any],
         panels: Mapping[int, Panel],
-        throttle: TokenThrottle | None = None,
+        throttle: FailureThrottle | None = None,
         address_of: Callable[[int], str | None] | None = None,
     ) -> None:
         self.access = access
@@ -49,7 +51,7 @@ class OperatorRole:
         self._panels = panels  # the built panels by client id (the stand's own)
         self._open: set[int] = set()  # connected and not yet gone
         self._closed: set[int] = set()  # gone: a late arrive of theirs is ignored
-        self.throttle = throttle if throttle is not None else TokenThrottle()
+        self.throttle = throttle if throttle is not None else FailureThrottle()
         self._address_of = address_of  # a browser's client address (throttling by address)
 
     def arrive(self, client_id: int) -> bool:
@@ -92,12 +94,18 @@ class OperatorRole:
             return f"read-only: {self.access.describe()}"
         if not self.access.open:
             address = self.address(client_id)
-            if self.throttle.wait_s(address) > 0:
-                return f"wait {self.throttle.retry_s:g} s after a wrong token before trying again"
+            wait_s = self.throttle.retry_after_s(address)
+            if wait_s > 0:
+                return (
+                    f"too many wrong tokens from this address: wait {math.ceil(wait_s)} s "
+                    "before trying again"
+                )
             if not token:
                 return "enter the operator token to take control"
             if not self.access.allows(token):
-                self.throttle.wrong(address)
+                line = self.throttle.failure(address)
+                if line:  # once a window, never the token
+                    print(f"stand: {line}", file=sys.stderr, flush=True)
                 return "wrong operator token: control not granted"
         with self._lock:
             if client_id not in self._open:

@@ -25,13 +25,13 @@ from dynamics.catalog import known_aircraft
 from dynamics.prediction_settings import NEUTRAL_COEFFICIENTS
 from dynamics.scenario import Scenario
 from dynamics.scenario_input import set_dotted
-from services.auth import AccessPolicy, load_operator_token
+from services.auth import AccessPolicy, OriginPolicy, load_operator_token
 from services.coefficient_search import fit_correction, search_energy_gains
 from services.debrief import debrief_lines
 from services.library import DEFAULT_DB, ScenarioLibrary
 from services.net import PortBusyError, check_port_free
-from services.origins import OriginPolicy, load_allowed_origins
 from services.session import LiveRun, StandSession
+from services.throttle import FailureThrottle
 from ui.client_view import ClientView
 from ui.fields import Draft, FieldSpec, panel_fields
 from ui.guard import install as install_guard
@@ -68,7 +68,8 @@ class StandServer:
         publish_hz: float = PUBLISH_HZ,
         db_path: Path | None = None,
         access: AccessPolicy | None = None,
-        allowed_origins: tuple[str, ...] | None = None,
+        origins: OriginPolicy | None = None,
+        throttle: FailureThrottle | None = None,
     ) -> None:
         check_port_free(host, port)
         install_guard()  # a foreign Origin or Host refused with 403 (ui/guard.py)
@@ -79,8 +80,8 @@ class StandServer:
             self.server.stop()
             raise PortBusyError(errno.EADDRINUSE, f"port {port} on {host} is busy")
         self.host, self.port = host, self.server.get_port()
-        origins = load_allowed_origins() if allowed_origins is None else allowed_origins
-        self.origins = OriginPolicy.of(self.port, origins)
+        # the Host and Origin a request must carry: the API's policy (services/auth.py)
+        self.origins = origins if origins is not None else OriginPolicy(host)
         register(self.port, self.origins)
         self.server.gui.configure_theme(
             control_width="large", show_logo=False, show_share_button=False
@@ -104,6 +105,7 @@ class StandServer:
             threading.Lock(),
             self.views,
             address_of=lambda client_id: peer_address(self.server, client_id),
+            throttle=throttle,
         )
         self._builds: queue.Queue[tuple[float, viser.ClientHandle | None]] = queue.Queue()
         self.replay_t: float | None = None  # None: live; else the replayed run's time, s
@@ -375,7 +377,7 @@ def serve(
     path_note: str = "",
     db_path: Path | None = None,
     access: AccessPolicy | None = None,
-    allowed_origins: tuple[str, ...] | None = None,
+    origins: OriginPolicy | None = None,
 ) -> None:
     """Run the stand until interrupted (Ctrl-C)."""
     app = StandServer(
@@ -385,7 +387,7 @@ def serve(
         library,
         db_path=db_path,
         access=access,
-        allowed_origins=allowed_origins,
+        origins=origins,
     )
     print(
         f"takeoff stand: {app.url}  (scenario {scenario.name}{path_note}; Ctrl-C stops)", flush=True
