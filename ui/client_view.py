@@ -31,6 +31,9 @@ from ui.stats_panel import StatsView
 from ui.units import SYSTEM_LABELS, System
 
 ACCELERATIONS = ("1", "2", "4", "8", "16", "32", "64", "128", "max")
+FULL_SPEED_EVERY = 4
+"""At full speed the panel and the cockpit display are drawn every this many publish ticks
+(about 7 a second), a run's start and end at once."""
 
 
 class ClientView:
@@ -45,6 +48,8 @@ class ClientView:
         self._last_static = ""
         self._last_pilot_html = ""
         self._acc_seen = 8.0
+        self._tick = 0
+        self._drawn_key: tuple[int, bool] = (-1, False)
         self._operator_only: list[Any] = []
         self._hints: dict[str, str] = {}  # the hint each Scenario control shows, by key
         link_labels(client)  # viser's page leaves a text box's or a slider's label unlinked
@@ -282,13 +287,22 @@ class ClientView:
             self.file_dd.options = labels
 
     def render(self, snap: Snapshot) -> None:
-        """Draw one publish tick: the panel every tick, the 3D view and charts less often.
+        """Draw one publish tick: the panel and the cockpit display together, the 3D view and
+        charts less often. At full speed (a takeoff in a fraction of a second) the panel and
+        the display every FULL_SPEED_EVERY ticks, the run's start and end always: the page
+        draws what a reader can follow and lets the simulation have the machine.
 
         The panel goes in a batch of its own: viser applies a panel-only batch at once, while
         a batch with scene changes waits for the next 3D frame (software-rendered here).
         """
         app = self.app
         f = snap.frame
+        self._tick += 1
+        full_speed = math.isinf(app.session.acceleration)
+        key = (snap.generation, snap.summary is None)
+        if full_speed and key == self._drawn_key and self._tick % FULL_SPEED_EVERY:
+            return
+        self._drawn_key = key
         with self.client.atomic():
             acc = app.session.acceleration
             acc_text = "max" if math.isinf(acc) else f"{acc:g}"
@@ -330,7 +344,6 @@ class ClientView:
             if self.debrief_md.content != deb:
                 self.debrief_md.content = deb
             self.indicator.draw_display(snap, app.draft.scenario, self.system)
-        full_speed = math.isinf(app.session.acceleration)
         self.indicator.draw(snap, app.draft.scenario, self.system, full_speed)
 
     # --- callbacks ----------------------------------------------------------------------------

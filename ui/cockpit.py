@@ -130,8 +130,9 @@ def live_payload(
     trend = 0.0
     if run is not None and n_frames > 0:
         i = min(n_frames, len(run.v_cmd_mps)) - 1
-        if airborne and i >= 0:
-            v_cmd, h_cmd = run.v_cmd_mps[i], run.h_cmd_m[i]
+        if airborne and i >= 0:  # the rotation's command is VR; the height's from lift-off
+            v_cmd = run.v_cmd_mps[i]
+            h_cmd = run.h_cmd_m[i] if f.phase == "airborne" else None
         if f.phase not in ("hold", "stopped"):
             trend = speed_trend_mps(run.frames, min(n_frames, len(run.frames)))
     return {
