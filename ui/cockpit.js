@@ -26,7 +26,7 @@
   root.setAttribute("role", "img");
   root.setAttribute("aria-label", "takeoff profile");
   root.style.cssText =
-    "position:fixed;z-index:4;background:#0c1016;overflow:hidden;display:none;" +
+    "position:fixed;z-index:4;background:#0c1016;overflow:hidden;display:none;contain:strict;" +
     `font-family:${FONT};color:#e8eaed;user-select:none`;
   document.body.appendChild(root);
   const ruler = document.createElement("canvas").getContext("2d");
