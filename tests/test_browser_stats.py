@@ -190,7 +190,7 @@ def test_statistics_tab_runs_shows_and_browses_campaigns(browser: Any, tmp_path:
         page.get_by_text("New campaign", exact=True).click()  # fold the set-up for the picture
         page.locator("#st-summary").scroll_into_view_if_needed()
         page.wait_for_timeout(800)
-        page.screenshot(path=str(ARTIFACTS / "stats.png"))  # docs/stats.png is copied by hand
+        page.screenshot(path=str(ARTIFACTS / "stats.png"))  # docs/: python -m app pictures
         page.set_viewport_size({"width": 1600, "height": 1000})
         page.get_by_role("button", name="Show plots").click()
         check_plots_window(page, old)  # 30 trials: a few bins, not a comb of 30
