@@ -28,7 +28,7 @@ from app.run_commands import cmd_check, cmd_list, cmd_run, cmd_schema
 from app.sensor_commands import CONDITION_CHOICES, cmd_sensor_accuracy
 from dynamics.prediction_settings import CORRECTIONS
 from dynamics.scenario_fields import choices, literal_values
-from services.library import DEFAULT_DB, USER_SCENARIOS_DIR
+from services.library import DEFAULT_DB, ROOT, USER_SCENARIOS_DIR
 from services.limits import CLI_CAMPAIGN, ApiLimits
 from services.navigation_accuracy import PARTS
 from services.results import ResultsDatabaseError
@@ -39,6 +39,8 @@ from services.stats_campaign import StatsOptions
 STATS = StatsOptions()
 """The statistical test's defaults (the paper's)."""
 SERIES_HINTS = typing.get_type_hints(SeriesOptions)
+DOCS_DIR = ROOT / "docs"
+"""Where the README's pictures live: `pictures` writes there by default."""
 
 
 def _missing(args: argparse.Namespace, exc: ImportError) -> int:
@@ -67,6 +69,16 @@ def cmd_bench(args: argparse.Namespace) -> int:
     except ImportError as exc:
         return _missing(args, exc)
     return bench(args)
+
+
+def cmd_pictures(args: argparse.Namespace) -> int:
+    """`pictures`: its module is imported when it runs, for the browser stand (viser) and
+    Playwright, which no other command needs at start-up."""
+    try:
+        from app.pictures import cmd_pictures as pictures
+    except ImportError as exc:
+        return _missing(args, exc)
+    return pictures(args)
 
 
 def make_parser() -> argparse.ArgumentParser:
@@ -293,6 +305,24 @@ def make_parser() -> argparse.ArgumentParser:
         help="also time a statistical campaign: N trials per core against one core",
     )
     b.set_defaults(func=cmd_bench)
+    pc = sub.add_parser(
+        "pictures", help="take the README's pictures anew in headless Chromium (docs/)"
+    )
+    pc.add_argument(
+        "--out",
+        default=str(DOCS_DIR),
+        metavar="DIR",
+        help="the folder to write stand.png, stand_roll.png, stats.png, stats_plots.png into "
+        "(default: the repository's docs/)",
+    )
+    pc.add_argument(
+        "--trials",
+        type=int,
+        default=30,
+        metavar="N",
+        help="the statistical campaign's trials (default 30)",
+    )
+    pc.set_defaults(func=cmd_pictures)
     c = sub.add_parser("calibrate", help="fit the prediction corrections on runs")
     c.add_argument("scenarios", nargs="*", help="scenario files, names or folders to fit on")
     c.add_argument(
