@@ -1,6 +1,7 @@
 """The browser stand in a real browser: Debian's Chromium, headless, driven by Playwright.
 
-Screenshots are kept in artifacts/browser/ (ignored); the README's pictures are taken by `python -m app pictures`.
+Screenshots are kept in artifacts/browser/ (ignored); the README's pictures are taken by
+`python -m app pictures`.
 """
 
 from __future__ import annotations
