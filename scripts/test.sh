@@ -13,4 +13,4 @@ if ! command -v chromium >/dev/null 2>&1 && [ -z "${STAND_CHROMIUM:-}" ]; then
         exit 2
     fi
 fi
-python3 -m pytest -q "$@"
+python3 -m pytest -q --durations=15 "$@"

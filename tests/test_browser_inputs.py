@@ -179,6 +179,35 @@ def test_a_number_box_refuses_what_it_cannot_read_and_keeps_the_value(
     assert (stand.draft.scenario.mass.gross_kg, stand.draft.scenario.sim.seed) == (95000.0, 7)
 
 
+def test_statistics_and_slider_number_boxes_never_read_another_value(
+    browser: Any, stand: StandServer
+) -> None:
+    """The Statistics tab's boxes are read as written: '1e12' trials is 1e12, refused with
+    the range, 'abc' is refused as not a number and stays in the box, nothing starts; a
+    slider's number box refuses a letter (viser's box would read '1e12' as 112), visibly."""
+    page = open_page(browser, stand)
+    tab(page, "Statistics")
+    start = page.get_by_role("button", name="Start campaign")
+    type_into(page, "Trials", "1e12")
+    start.click()
+    expect(page.get_by_text("Trials: 1e+12 (allowed: 1 to 5000)")).to_be_visible(timeout=UI_WAIT_MS)
+    type_into(page, "Trials", "abc")
+    type_into(page, "Mass 3σ, % of nominal", "12abc")
+    start.click()
+    expect(page.get_by_text("Trials: 'abc' is not a number")).to_be_visible(timeout=UI_WAIT_MS)
+    expect(page.get_by_text("Mass 3σ, %: '12abc'")).to_be_visible()
+    expect(page.get_by_label("Trials", exact=True)).to_have_value("abc")
+    assert stand.stats.job.status.state == "idle"
+    tab(page, "Pilot")
+    box = page.get_by_label("Throttle, % of takeoff thrust (value)", exact=True)
+    box.click()
+    box.press("End")
+    page.keyboard.type("1e")
+    assert "e" not in box.input_value(), box.input_value()
+    expect(box).to_have_attribute("aria-invalid", "true")
+    expect(box).to_have_attribute("title", re.compile("refused"))
+
+
 UNLABELLED = """() => [...document.querySelectorAll(
     "input:not([type=hidden]), textarea, select, [role=slider]")]
   .filter((e) => e.getClientRects().length > 0 && e.checkVisibility())

@@ -138,10 +138,13 @@ def test_run_exits_2_naming_the_file(kind: str, tmp_path: Path) -> None:
 
 
 _RUN_AND_MEASURE = """
-import resource, sys
+import sys
 from app.cli import main
 rc = main(["run", sys.argv[1]])
-print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)
+# the process's own peak, MB: VmHWM (getrusage's ru_maxrss keeps the forking parent's peak
+# across exec on Linux, here the whole test session's)
+with open("/proc/self/status") as f:
+    print(next(int(x.split()[1]) for x in f if x.startswith("VmHWM:")) / 1024)
 sys.exit(rc)
 """
 

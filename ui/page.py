@@ -26,6 +26,22 @@ LABEL_SCRIPT = """
     (el.labels !== null && el.labels !== undefined && el.labels.length > 0) ||
     (el.getAttribute("aria-label") || "").trim() !== "" ||
     el.hasAttribute("aria-labelledby");
+  // a slider's number box takes digits, a point and a minus only: viser's box would read
+  // "1e12" as 112; a refused key or paste flashes the box and is named in its title
+  const guard = (el) => {
+    if (el.__standGuard) return;
+    el.__standGuard = true;
+    const refuse = (e, text) => {
+      if (text === null || text === undefined || /^[0-9.-]*$/.test(text)) return;
+      e.preventDefault();
+      el.setAttribute("aria-invalid", "true");
+      el.title = `"${text}" refused: digits, "." and "-" only`;
+      el.style.outline = "2px solid #c62828";
+      setTimeout(() => { el.style.outline = ""; el.removeAttribute("aria-invalid"); }, 1500);
+    };
+    el.addEventListener("beforeinput", (e) => refuse(e, e.data));
+    el.addEventListener("paste", (e) => refuse(e, e.clipboardData && e.clipboardData.getData("text")));
+  };
   const link = () => {
     for (const label of document.querySelectorAll("label[for]")) {
       const row = label.parentElement?.parentElement?.parentElement;
@@ -37,6 +53,7 @@ LABEL_SCRIPT = """
           el.setAttribute("aria-labelledby", label.id);
         } else {
           el.setAttribute("aria-label", `${label.textContent} (value)`);
+          guard(el);
         }
       });
     }
@@ -54,7 +71,8 @@ LABEL_SCRIPT = """
 """
 """Links each of viser's row labels to its row's input where the page leaves it unlinked (a
 text box's input has no id, a slider's label points at its track): the first input is
-labelled by the label, a slider's number box "LABEL (value)"; inputs added later too."""
+labelled by the label, a slider's number box "LABEL (value)" (which then takes digits, a
+point and a minus only: viser's own box would read "1e12" as 112); inputs added later too."""
 
 
 def run_script(client: viser.ClientHandle, source: str) -> None:

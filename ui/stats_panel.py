@@ -32,7 +32,7 @@ from services.limits import BROWSER_CAMPAIGN
 from services.results import ResultsDatabaseError, ResultsDB
 from services.series_campaign import series_claims, series_table
 from services.stats_campaign import StatsOptions, stats_summary
-from ui.fields import Draft
+from ui.fields import Draft, number_text, parse_number
 from ui.stats_html import (
     PLOT_CONFIG,
     campaign_label,
@@ -304,6 +304,13 @@ class StatsController:
         return out
 
 
+def typed(text: Any) -> Any:
+    """A number box's text as the number written ("1e3": 1000.0), else the text itself, for
+    the campaign's check to refuse by its field ("abc", "12abc", "inf")."""
+    v = parse_number(str(text))
+    return v if v is not None else str(text)
+
+
 class StatsView:
     """One browser's Statistics tab (built inside the tab's context)."""
 
@@ -323,39 +330,34 @@ class StatsView:
         with g.add_folder("New campaign", expand_by_default=True):
             self.scenario_md = g.add_markdown("")
             paper = StatsOptions()  # the paper's test, and each option's range
-            self.trials = g.add_number(
+            self.trials = g.add_text(
                 "Trials",
-                paper.trials,
-                step=1,
+                number_text(paper.trials),
                 hint=f"allowed 1 to {BROWSER_CAMPAIGN.max_trials} (the paper: {paper.trials})",
             )
-            self.mass = g.add_number(
+            self.mass = g.add_text(
                 "Mass 3σ, % of nominal",
-                paper.mass_3sigma_pct,
-                step=0.5,
+                number_text(paper.mass_3sigma_pct),
                 hint=_hint("mass_3sigma_pct", paper.mass_3sigma_pct),
             )
-            self.cg = g.add_number(
+            self.cg = g.add_text(
                 "CG 3σ, % of nominal",
-                paper.cg_3sigma_pct,
-                step=0.5,
+                number_text(paper.cg_3sigma_pct),
                 hint=_hint("cg_3sigma_pct", paper.cg_3sigma_pct),
             )
             self.dist = g.add_dropdown(
                 "Distribution", choices("dist", root=StatsOptions), initial_value=paper.dist
             )
             lo, hi = bounds("weather.gust_mps")
-            self.gust = g.add_number(
+            self.gust = g.add_text(
                 "Gusts σ, m/s",
-                0.0,
-                step=0.5,
+                "0",
                 hint=f"allowed {lo:g} to {hi:g}; each trial its own gust history (0: none)",
             )
             self.seed = g.add_text("Seed (empty: random)", "")
-            self.workers = g.add_number(
+            self.workers = g.add_text(
                 "Workers (processes)",
-                1,
-                step=1,
+                "1",
                 hint=f"allowed 1 to {max_workers()}; 1 keeps a live takeoff at its pace",
             )
             self.start_btn = g.add_button(
@@ -368,8 +370,8 @@ class StatsView:
         self.progress = g.add_html(ctrl.progress)
         with g.add_folder("Results", expand_by_default=True):
             self.pick = g.add_dropdown("Campaign", ctrl.labels, initial_value=CHOOSE)
-            self.inner = g.add_number("Centre zone, ± σ", 1.0, step=0.1)
-            self.outer = g.add_number("Outer zones from, ± σ", 2.0, step=0.1)
+            self.inner = g.add_text("Centre zone, ± σ", "1")
+            self.outer = g.add_text("Outer zones from, ± σ", "2")
             self.zone_msg = g.add_markdown("", visible=False)
             self.result = g.add_html("")
             self.plots_btn = g.add_button(
@@ -404,13 +406,13 @@ class StatsView:
         self.msg.content = "starting..."
         msg = self.ctrl.start(
             {
-                "trials": self.trials.value,
-                "mass_3sigma_pct": self.mass.value,
-                "cg_3sigma_pct": self.cg.value,
+                "trials": typed(self.trials.value),
+                "mass_3sigma_pct": typed(self.mass.value),
+                "cg_3sigma_pct": typed(self.cg.value),
                 "dist": self.dist.value,
                 "seed": self.seed.value,
-                "workers": self.workers.value,
-                "gust_mps": self.gust.value,
+                "workers": typed(self.workers.value),
+                "gust_mps": typed(self.gust.value),
             }
         )
         self.msg.content = "\n\n".join(f"&#x26A0; {p}" for p in msg.split("; ")) if msg else ""
@@ -424,9 +426,9 @@ class StatsView:
         self.selected = self.ctrl.by_label.get(label) if label != CHOOSE else None
 
     def _on_zones(self, e: Any) -> None:
-        try:
-            inner, outer = float(self.inner.value), float(self.outer.value)
-        except (TypeError, ValueError):
+        inner = parse_number(str(self.inner.value))
+        outer = parse_number(str(self.outer.value))
+        if inner is None or outer is None:
             inner, outer = math.nan, math.nan
         if not (0.0 < inner < outer <= 10.0):
             self.zone_msg.content = (
