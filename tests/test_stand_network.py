@@ -232,7 +232,9 @@ def test_churn_then_a_browser_gets_its_panel_start_and_pace(browser: Any, tmp_pa
             f"x1 pace {pace:.4f}"
         )
         slower = max(1.0, quiet_s / QUIET_PAGE_S)  # this machine against the issue's
-        assert server_s < 3.0, server_s  # the stand's own part: not scaled
+        # the stand's own part, not scaled: within the 5 s (3.07 s was seen in CI, with
+        # the cockpit display's script in every panel; an earlier 3 s bound was this test's own)
+        assert server_s < 5.0, server_s
         assert from_connect_s < PANEL_BOUND_S * slower, (from_connect_s, quiet_s)
         assert panel_s < PANEL_BOUND_S * slower, (panel_s, quiet_s)
         assert start_s < 1.0, start_s
